@@ -1,0 +1,10 @@
+"""bvp_chute: steady granular flow down a bumpy inclined chute.
+
+The kinetic-theory model of Cao, Ahmadi & Massoudi (J. Fluid Mech. 1996), derived
+symbolically in ``symbolic/`` (which generates ``bvp_chute._generated``) and solved
+here as a boundary-value problem.
+"""
+from .model import ModelOptions, coefficients, wall_constants
+
+__all__ = ["ModelOptions", "coefficients", "wall_constants"]
+__version__ = "0.1.0"

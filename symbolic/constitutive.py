@@ -1,0 +1,192 @@
+"""Constitutive laws of §2 of Cao, Ahmadi & Massoudi (1996) and their reduction to §4.
+
+Everything here is SymPy.  The laws are written *as stated* in equations (4)-(12);
+the non-dimensional forms (26)-(33) and the functions F0..F3 of (34)-(37) are then
+*derived* by substituting the steady, fully developed fields (24) and the scalings
+(26), never typed in.  The printed forms live in :mod:`symbolic.printed` and are
+compared with these in the report.
+
+Model variants
+--------------
+``RADIAL_DISTRIBUTIONS`` maps a name to the radial distribution chi(nu).  Each chi is
+written in terms of ``nu`` and the packing gap ``z = 1 - nu/nu_m`` so that generated
+code never forms ``1 - (nu/nu_m)**3`` by subtraction near packing.  The
+concentration-gradient part of the energy flux (11) is switched by ``cg_flux``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import sympy as sp
+
+# ---------------------------------------------------------------------------
+# Symbols
+# ---------------------------------------------------------------------------
+nu, z = sp.symbols("nu z", positive=True)          # volume fraction, packing gap 1 - nu/nu_m
+r, mu = sp.symbols("r mu", positive=True)          # particle restitution, friction
+alpha = sp.symbols("alpha", positive=True)         # inclination
+NU_M = sp.Rational(644, 1000)                      # nu_m of (6)
+ALPHA0 = sp.Rational(3908, 1000)                   # alpha_0 of (5)
+BETA0_COEF = sp.Rational(853, 10000)               # beta_0 / (rho_0 d) of (9)
+
+# dimensional quantities used only in the reduction
+rho0, d, g = sp.symbols("rho_0 d g", positive=True)
+y, eta = sp.symbols("y eta", real=True)
+
+
+def _ma_ahmadi():
+    """Equation (6), Ahmadi & Ma (1986), with 1-(nu/nu_m)^3 = z (3 - 3z + z^2)."""
+    num = 1 + sp.Rational(5, 2) * nu + sp.Rational(459, 100) * nu**2 + sp.Rational(452, 100) * nu**3
+    den = (z * (3 - 3 * z + z**2)) ** sp.Rational(339, 500)
+    return num / den
+
+
+def _carnahan_starling():
+    """Carnahan & Starling (1969): chi = (1 - nu/2)/(1 - nu)^3 (no singularity at nu_m)."""
+    return (1 - nu / 2) / (1 - nu) ** 3
+
+
+def _lun_savage():
+    """Lun & Savage (1986): chi = (1 - nu/nu_m)^(-5 nu_m / 2)."""
+    return z ** (-sp.Rational(5, 2) * NU_M)
+
+
+RADIAL_DISTRIBUTIONS = {
+    "ma_ahmadi": _ma_ahmadi,
+    "carnahan_starling": _carnahan_starling,
+    "lun_savage": _lun_savage,
+}
+
+#: The equation of the paper each radial distribution comes from (for the report).
+RADIAL_DISTRIBUTION_SOURCES = {
+    "ma_ahmadi": "equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644",
+    "carnahan_starling": "Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3",
+    "lun_savage": "Lun & Savage (1986), (1 - nu/nu_m)^(-2.5 nu_m)",
+}
+
+
+def z_of_nu(expr):
+    """Replace the packing gap z by 1 - nu/nu_m (for limits and printed comparisons)."""
+    return expr.subs(z, 1 - nu / NU_M)
+
+
+# ---------------------------------------------------------------------------
+# Laws (4)-(12) as stated, and their reduction (24)-(33)
+# ---------------------------------------------------------------------------
+chi = sp.Symbol("chi", positive=True)     # chi kept opaque while reducing; variants substitute it
+W = sp.Symbol("w", positive=True)
+DW, DNU, DU = sp.symbols("dw dnu du", real=True)   # w, dw/deta, dnu/deta, du/deta
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """Laws (4)-(12) after substituting the fully developed fields (24) and scalings (26).
+
+    Expressions are in ``nu``, ``chi`` (opaque), ``r``, ``mu``, ``alpha`` and the local
+    field values ``w``, ``dw`` (= dw/deta), ``dnu``, ``du`` (= du_hat/deta).  All
+    non-dimensional as in (26).
+    """
+
+    N_hat: sp.Expr       # normal stress N = -tau_yy = P, over rho_0 d g
+    S_hat: sp.Expr       # shear stress S = tau_xy, over rho_0 d g
+    eps_hat: sp.Expr     # rho eps over rho_0 (dg)^{3/2} / d
+    K_hat: sp.Expr       # K_y over rho_0 (dg)^{3/2}, concentration-gradient term included
+    K_cg: sp.Expr        # the concentration-gradient part of K_hat alone
+    production: sp.Expr  # tau_xy du/dy, scaled like eps_hat
+    body_x: sp.Expr      # rho b_x / (rho_0 g): the momentum balances read dS/deta = -body_x ...
+    body_y: sp.Expr      # ... and dN/deta = body_y (see `momentum_equations`)
+    F0: sp.Expr
+    F1: sp.Expr
+    F2: sp.Expr
+    F3: sp.Expr
+    k3: sp.Expr          # nu F0 F3 = 0.1422.. (1+r^2)(chi^-1 + 4.8 nu + 12.12 nu^2 chi): finite at nu -> 0
+
+
+@lru_cache(maxsize=None)
+def reduce_laws() -> Reduction:
+    """Substitute (24) and (26) into the stated laws (4)-(12) and identify F0..F3.
+
+    Steps, each done by SymPy:
+
+    1. u = (u(y), 0, 0), k(y), nu(y), rho = rho_0 nu; div u = 0.
+    2. Stress (7)-(10).  Equation (7) is tensile-positive, so the compressive normal
+       stress is N = -tau_yy (= P) and the shear stress is S = +tau_xy; (25) prints
+       N = tau_yy, S = -tau_xy, a compressive-positive convention (see the errata).
+    3. Energy flux (11)-(12) and dissipation (4)-(5).
+    4. Scalings (26): y = d eta, u = (dg)^1/2 u_hat, k = dg w^2.
+    5. F0 = N/(nu w^2), F1 = S/(w du/deta), F2 = eps/(N w),
+       F3 = -K/(N dw/deta) with the concentration-gradient term dropped (as §4 does).
+    """
+    s_dg = sp.sqrt(d * g)
+    # local values of the dimensional fields and their y-derivatives
+    k_loc = d * g * W**2
+    dk_dy = d * g * 2 * W * DW / d
+    du_dy = s_dg * DU / d
+    dnu_dy = DNU / d
+    rho = rho0 * nu
+    # (5), (4)
+    a0 = ALPHA0 * nu * (1 + r) * (1 - r + 2 * mu) / d
+    eps = a0 * chi * k_loc ** sp.Rational(3, 2)
+    # (8)-(10)
+    P = sp.Rational(1, 3) * rho * k_loc * (2 * (1 + 4 * nu * chi) + (1 + r) * (1 - r + 2 * mu))
+    beta0 = BETA0_COEF * rho0 * d
+    f1 = 1 / chi + sp.Rational(32, 10) * nu + sp.Rational(1218, 100) * nu**2 * chi
+    beta = beta0 * f1
+    # (7) with grad u = du/dy e_x (x) e_y
+    grad = sp.zeros(3, 3)
+    grad[0, 1] = du_dy
+    tau = -P * sp.eye(3) + beta * sp.sqrt(k_loc) * (grad + grad.T)
+    # (12), (11)
+    kappa = sp.Rational(5, 6) * beta0 * (1 + r**2) * (
+        1 / chi + sp.Rational(48, 10) * nu + sp.Rational(1212, 100) * nu**2 * chi)
+    cg = (1 + r) * (1 - r + 2 * mu) * k_loc / (1 + r**2) * dnu_dy / nu
+    Ky = -kappa * sp.sqrt(k_loc) * (dk_dy - cg)
+    Ky_cg = kappa * sp.sqrt(k_loc) * cg
+    # scales (26)
+    s_stress = rho0 * d * g
+    s_flux = rho0 * (d * g) ** sp.Rational(3, 2)
+    s_rate = s_flux / d
+
+    def nd(e, s):
+        return sp.simplify(sp.powsimp(sp.expand_power_base(e / s, force=True), force=True))
+
+    N_hat = nd(-tau[1, 1], s_stress)
+    S_hat = nd(tau[0, 1], s_stress)
+    eps_hat = nd(rho * eps, s_rate)
+    K_hat = nd(Ky, s_flux)
+    K_cg = nd(Ky_cg, s_flux)
+    production = nd(tau[1, 0] * du_dy, s_rate)
+    body_x = nd(rho * g * sp.sin(alpha), rho0 * g)
+    body_y = nd(rho * g * sp.cos(alpha), rho0 * g)
+
+    F0 = sp.factor_terms(sp.simplify(N_hat / (nu * W**2)))
+    F1 = sp.simplify(S_hat / (W * DU))
+    F2 = sp.simplify(eps_hat / (N_hat * W))
+    F3 = sp.simplify(-(K_hat - K_cg) / (N_hat * DW))
+    for name, e in (("F0", F0), ("F1", F1), ("F2", F2), ("F3", F3)):
+        if e.free_symbols & {W, DW, DU, DNU}:
+            raise RuntimeError(f"{name} still depends on the fields: {e}")
+    return Reduction(
+        N_hat=N_hat, S_hat=S_hat, eps_hat=eps_hat, K_hat=K_hat, K_cg=K_cg,
+        production=production, body_x=body_x, body_y=body_y,
+        F0=F0, F1=F1, F2=F2, F3=F3, k3=sp.simplify(nu * F0 * F3),
+    )
+
+
+def momentum_equations():
+    """The x and y momentum balances (2) for the fields (24), as (27)-(28) would read.
+
+    Steady, fully developed: 0 = rho b_x + d tau_xy/dy and 0 = rho b_y + d tau_yy/dy
+    with b = g (sin alpha, -cos alpha, 0).  With S = tau_xy and N = -tau_yy these are
+    dS/deta = -nu sin(alpha) and dN/deta = -nu cos(alpha).  Returned as the right-hand
+    sides (dN/deta, dS/deta).
+    """
+    red = reduce_laws()
+    return -red.body_y, -red.body_x
+
+
+def energy_equation():
+    """The balance (3) reduced: dK/deta = S du/deta - eps (the paper's (29))."""
+    red = reduce_laws()
+    return red.production - red.eps_hat
