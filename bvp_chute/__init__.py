@@ -5,6 +5,9 @@ symbolically in ``symbolic/`` (which generates ``bvp_chute._generated``) and sol
 here as a boundary-value problem.
 """
 from .model import ModelOptions, coefficients, wall_constants
+from .scene import Scene
+from .solver import SolverOptions, solve
+from .solution import Solution
 
-__all__ = ["ModelOptions", "coefficients", "wall_constants"]
+__all__ = ["ModelOptions", "Scene", "Solution", "SolverOptions", "coefficients", "solve", "wall_constants"]
 __version__ = "0.1.0"

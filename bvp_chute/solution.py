@@ -1,0 +1,282 @@
+"""The result of one solve, and the balance checks recomputed from its profiles.
+
+Every field is non-dimensional as in (26): eta = y/d; u, w in (dg)^1/2 (w = k^1/2);
+N, S in rho_0 d g; K in rho_0 (dg)^3/2; production S du/deta and dissipation eps_hat
+in rho_0 (dg)^3/2 / d; holdup and heights in d; flow rate int nu u d(eta) in d (dg)^1/2.
+
+The balances are computed from the state profiles (their splines and spline
+derivatives) and the constitutive laws (30)-(33), not from the right-hand side the
+solver integrated, so they check the solution rather than restate it.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .model import NU_M, nu_z_from_phi
+from .problem import Problem
+
+#: surface volume fractions at which the height H(nu_s) is reported
+SURFACE_NUS = (1e-2, 1e-3, 1e-4)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
+
+
+class Profiles:
+    """Smooth access to a solved profile in the solver's independent variable s.
+
+    Wraps the collocation spline (scipy's PPoly) for either formulation and exposes
+    eta(s), u(s), phi(s), q(s), N(s) and their s-derivatives.
+    """
+
+    def __init__(self, P: Problem, formulation: str, sol, s_nodes):
+        self.P = P
+        self.formulation = formulation
+        self.sol = sol
+        self.dsol = sol.derivative()
+        self.s = np.asarray(s_nodes)
+
+    def states(self, s):
+        y = self.sol(s)
+        dy = self.dsol(s)
+        if self.formulation == "overburden":
+            eta, deta = y[0], dy[0]
+            N = self.P.N0 * np.exp(-np.asarray(s))
+        else:
+            eta, deta = np.asarray(s, dtype=float), np.ones_like(np.asarray(s, dtype=float))
+            N = np.exp(y[0])
+        return dict(eta=eta, deta=deta, u=y[1], du=dy[1], phi=y[2], q=y[3], N=N)
+
+    def gauss(self, a=None, b=None):
+        """Gauss-Legendre points and weights (6 per mesh interval) on [a, b] in s."""
+        s = self.s
+        if a is not None or b is not None:
+            a = s[0] if a is None else a
+            b = s[-1] if b is None else b
+            inner = s[(s > a) & (s < b)]
+            s = np.concatenate([[a], inner, [b]])
+        lo, hi = s[:-1], s[1:]
+        mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        pts = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
+        wts = (half[:, None] * _GL_W[None, :]).ravel()
+        return pts, wts
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One steady profile, or the record of a failed attempt.
+
+    Node fields are arrays over the collocation nodes, wall first (eta increasing).
+
+    Attributes
+    ----------
+    status : str
+        "converged", "not_converged", "static_bed" or "continuation_failed".
+    success : bool
+        True only for a converged, flowing solution.
+    message : str
+        What happened, including the reason for a failure.
+    eta, u, nu, w, N, S, K, production, dissipation : ndarray
+        Height eta = y/d; velocity u/(dg)^1/2; volume fraction; w = (k/dg)^1/2;
+        normal and shear stress (25) over rho_0 d g; energy flux (33) over rho_0 (dg)^3/2;
+        S du/deta and eps_hat (32) over rho_0 (dg)^3/2/d.
+    s : ndarray
+        The solver's independent variable at the nodes: x = ln(N0/N) (overburden) or eta.
+    holdup : float
+        m = int nu d(eta), in d.
+    slip_velocity, surface_velocity : float
+        u at the wall (49) and at the top of the computed layer, in (dg)^1/2.
+    flow_rate : float
+        int nu u d(eta) (the tail above the domain included), in d (dg)^1/2.
+    wall_nu, wall_w, max_nu : float
+    height, mean_nu : dict
+        H(nu_s) in d, and the mean (1/H) int_0^H nu d(eta), keyed by nu_s in SURFACE_NUS.
+    nodes : int
+    max_rms_residual : float
+        Largest relative RMS collocation residual reported by solve_bvp.
+    mass_balance_error, momentum_balance_error, energy_balance_error : float
+        Relative errors of int nu d(eta) = holdup, S/N = tan(alpha) (S from (31) and the
+        u profile, N from the nu profile), and wall supply S u_w minus wall dissipation D
+        = int (eps - S du/deta) d(eta) + K_top.
+    wall_supply, wall_dissipation : float
+        S_w u_w and D = (3/2) C_w N_w w_w, in rho_0 (dg)^3/2.
+    regime : str
+        "dense" (max nu >= 0.3) or "dilute"; which of several steady states this is.
+    guess : str
+        Name of the initial guess (or "continuation ...") that led here.
+    attempts : tuple
+        (guess, status, message) for every attempt made.
+    continuation : tuple
+        (parameter, value, status) for every continuation step taken.
+    formulation, variant : str
+    x_top : float
+        Truncation of the overburden coordinate, ln(N0/N_top).
+    wall_time_s : float
+    last_iterate : tuple or None
+        (s, y) of the last iterate when the solve failed.
+    """
+
+    status: str
+    success: bool
+    message: str
+    scene: object
+    formulation: str
+    variant: str
+    holdup: float
+    alpha_deg: float
+    eta: np.ndarray
+    u: np.ndarray
+    nu: np.ndarray
+    w: np.ndarray
+    N: np.ndarray
+    S: np.ndarray
+    K: np.ndarray
+    production: np.ndarray
+    dissipation: np.ndarray
+    s: np.ndarray
+    slip_velocity: float
+    surface_velocity: float
+    flow_rate: float
+    wall_nu: float
+    wall_w: float
+    max_nu: float
+    height: dict
+    mean_nu: dict
+    nodes: int
+    max_rms_residual: float
+    mass_balance_error: float
+    momentum_balance_error: float
+    energy_balance_error: float
+    wall_supply: float
+    wall_dissipation: float
+    regime: str
+    guess: str
+    attempts: tuple
+    continuation: tuple
+    x_top: float
+    wall_time_s: float
+    last_iterate: tuple | None = None
+    _profiles: Profiles | None = field(default=None, repr=False, compare=False)
+
+    def __call__(self, eta):
+        """Fields at heights ``eta`` (array): dict of u, nu, w, N, S, K, production, dissipation."""
+        if self._profiles is None:
+            raise ValueError(f"no profile to interpolate: the solve ended with status {self.status!r}")
+        return profile_at(self._profiles, np.asarray(eta, dtype=float))
+
+    def summary(self) -> dict:
+        """The scalar results, JSON-ready (keys as in the CLI's summary.json)."""
+        def f(v):
+            return None if v is None or (isinstance(v, float) and not math.isfinite(v)) else float(v)
+        return {
+            "status": self.status, "success": self.success, "message": self.message,
+            "holdup": f(self.holdup), "alpha_deg": f(self.alpha_deg),
+            "slip_velocity": f(self.slip_velocity), "surface_velocity": f(self.surface_velocity),
+            "flow_rate": f(self.flow_rate), "wall_nu": f(self.wall_nu), "wall_w": f(self.wall_w),
+            "max_nu": f(self.max_nu),
+            "height": {f"{k:g}": f(v) for k, v in self.height.items()},
+            "mean_nu": {f"{k:g}": f(v) for k, v in self.mean_nu.items()},
+            "max_rms_residual": f(self.max_rms_residual),
+            "mass_balance_error": f(self.mass_balance_error),
+            "momentum_balance_error": f(self.momentum_balance_error),
+            "energy_balance_error": f(self.energy_balance_error),
+            "nodes": int(self.nodes), "wall_time_s": f(self.wall_time_s),
+            "regime": self.regime, "guess": self.guess, "variant": self.variant,
+            "formulation": self.formulation,
+        }
+
+
+def profile_at(pr: Profiles, eta: np.ndarray) -> dict:
+    """Invert eta(s) (monotone) and evaluate every field at the requested heights."""
+    P = pr.P
+    if pr.formulation == "overburden":
+        sd = np.linspace(pr.s[0], pr.s[-1], 4 * pr.s.size)
+        st = pr.states(sd)
+        s = np.interp(eta, st["eta"], sd)
+        for _ in range(3):       # Newton on eta(s) = eta with the spline derivative
+            st = pr.states(s)
+            s = np.clip(s - (st["eta"] - eta) / st["deta"], pr.s[0], pr.s[-1])
+    else:
+        s = np.clip(eta, pr.s[0], pr.s[-1])
+    return fields(P, pr.states(s))
+
+
+def fields(P: Problem, st: dict) -> dict:
+    """Physical fields from states via (30)-(33) and the generated local rates."""
+    nu, z, c = P.coefficients(st["phi"])
+    N = st["N"]
+    w = np.sqrt(N / c["G"])
+    rates = P.mod.local_rates(nu, z, w, st["q"], P.p)
+    return dict(eta=st["eta"], u=st["u"], nu=nu, w=w, N=N, S=P.tan_a * N, K=st["q"] * N,
+                production=rates[5], dissipation=rates[6])
+
+
+def _crossing_height(pr: Profiles, nu_s: float):
+    """(s*, eta*) where nu last falls to nu_s, or (nan, nan) if it does not within the domain."""
+    st = pr.states(pr.s)
+    nu, _ = nu_z_from_phi(st["phi"])
+    above = np.nonzero(nu >= nu_s)[0]
+    if above.size == 0 or above[-1] == nu.size - 1:
+        return math.nan, math.nan
+    i = above[-1]
+    phi_s = math.log(nu_s / (NU_M - nu_s))
+    s_star = brentq(lambda s: float(pr.sol(s)[2]) - phi_s, pr.s[i], pr.s[i + 1], xtol=1e-14)
+    return s_star, float(pr.states(np.array([s_star]))["eta"][0])
+
+
+def diagnostics(pr: Profiles) -> dict:
+    """Scalars and balance errors recomputed from the profiles (see module docstring)."""
+    P = pr.P
+    sc = P.scene
+    nodes = fields(P, pr.states(pr.s))
+    pts, wts = pr.gauss()
+    st = pr.states(pts)
+    nu, z, c = P.coefficients(st["phi"])
+    deta = st["deta"]
+    top = pr.states(pr.s[-1:])
+    N_top = float(top["N"][0])
+    u_top = float(top["u"][0])
+    # mass: int nu d(eta) over the domain + the tail above it, N_top/cos(alpha) by (27)
+    mass = float(np.sum(nu * deta * wts)) + N_top / P.cos_a
+    mass_err = abs(mass - P.holdup) / P.holdup
+    # momentum: N from the nu profile alone (27), S from (31) with the u profile
+    per_interval = (nu * deta * wts).reshape(-1, _GL_X.size).sum(axis=1)
+    above = np.concatenate([np.cumsum(per_interval[::-1])[::-1], [0.0]])
+    N_prof = P.cos_a * above + N_top
+    sn = pr.states(pr.s)
+    nun, zn, cn = P.coefficients(sn["phi"])
+    w_prof = np.sqrt(N_prof / cn["G"])
+    dudeta = sn["du"] / sn["deta"]
+    S_prof = cn["F1"] * w_prof * dudeta
+    mom_err = float(np.max(np.abs(S_prof / N_prof - P.tan_a)) / P.tan_a)
+    # energy: wall supply - wall dissipation - K_top = int (eps - S du/deta) d(eta)
+    w = np.sqrt(st["N"] / c["G"])
+    dud = st["du"] / deta
+    prod = c["F1"] * w * dud**2                 # S du/deta with S from (31)
+    diss = st["N"] * w * c["F2"]                # (32)
+    bulk = float(np.sum((diss - prod) * deta * wts))
+    w_wall = float(nodes["w"][0])
+    u_wall = float(nodes["u"][0])
+    supply = P.tan_a * P.N0 * u_wall
+    wall_diss = 1.5 * P.wall.C_w * P.N0 * w_wall
+    K_top = float(top["q"][0]) * N_top
+    scale = max(abs(supply), abs(wall_diss), float(np.sum(diss * deta * wts)), 1e-300)
+    en_err = abs(supply - wall_diss - K_top - bulk) / scale
+    flow = float(np.sum(nu * st["u"] * deta * wts)) + u_top * N_top / P.cos_a
+    height, mean = {}, {}
+    for nu_s in SURFACE_NUS:
+        s_star, H = _crossing_height(pr, nu_s)
+        height[nu_s] = H
+        if math.isfinite(H) and H > 0:
+            p2, w2 = pr.gauss(None, s_star)
+            s2 = pr.states(p2)
+            mean[nu_s] = float(np.sum(nu_z_from_phi(s2["phi"])[0] * s2["deta"] * w2)) / H
+        else:
+            mean[nu_s] = math.nan
+    return dict(nodes_fields=nodes, mass_balance_error=mass_err, momentum_balance_error=mom_err,
+                energy_balance_error=en_err, flow_rate=flow, height=height, mean_nu=mean,
+                wall_supply=supply, wall_dissipation=wall_diss, slip_velocity=u_wall,
+                surface_velocity=u_top, wall_nu=float(nodes["nu"][0]), wall_w=w_wall,
+                max_nu=float(np.max(nodes["nu"])), N_top=N_top)

@@ -1,0 +1,185 @@
+"""The collocation solver: balances, formulations, truncation, order, failure statuses.
+
+Balances are recomputed from the profiles in bvp_chute.solution (splines of the states
+and the constitutive laws), not from the right-hand side the solver integrated.
+"""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_bvp
+
+from bvp_chute import Scene, SolverOptions, solve
+from bvp_chute.guess import GUESSES
+from bvp_chute.problem import Problem
+from bvp_chute.scenes import BUILTIN
+
+BALANCE_TOL = 1e-8
+
+
+@pytest.fixture(scope="module")
+def fig9():
+    return solve(BUILTIN["fig9"])
+
+
+@pytest.fixture(scope="module")
+def fig10_dense():
+    return solve(BUILTIN["fig10"], guess="dense")
+
+
+@pytest.fixture(scope="module")
+def fig10_dilute():
+    return solve(BUILTIN["fig10"], guess="dilute")
+
+
+def _check_balances(sol):
+    assert sol.success and sol.status == "converged"
+    assert sol.mass_balance_error < BALANCE_TOL
+    assert sol.momentum_balance_error < BALANCE_TOL
+    assert sol.energy_balance_error < BALANCE_TOL
+    assert sol.max_rms_residual <= 1e-8 * 1.0001
+
+
+def test_default_scene_solves_with_balances(fig9):
+    _check_balances(fig9)
+    # a flow, not a bed: it moves and it is not packed
+    assert fig9.surface_velocity > fig9.slip_velocity > 0
+    assert fig9.max_nu < 0.6 and fig9.wall_w > 0.1
+    # the mean nu over [0, H] is (int_0^H nu)/H <= holdup/H
+    for k, H in fig9.height.items():
+        assert 0 < fig9.mean_nu[k] <= fig9.holdup / H
+
+
+def test_fig10_has_a_dense_and_a_dilute_steady_state(fig10_dense, fig10_dilute):
+    _check_balances(fig10_dense)
+    _check_balances(fig10_dilute)
+    assert fig10_dense.regime == "dense" and fig10_dilute.regime == "dilute"
+    assert fig10_dense.max_nu > 0.6 > 0.2 > fig10_dilute.max_nu
+    assert fig10_dilute.surface_velocity > 10 * fig10_dense.surface_velocity
+
+
+def test_momentum_ratio_pointwise(fig10_dense):
+    # S/N = tan(alpha) (52): the Solution's S is tan(alpha) N by construction, so check the
+    # constitutive S = F1 w du/deta (31) recomputed from the nodes by finite differences
+    from bvp_chute.model import coefficients
+    s = fig10_dense
+    c = coefficients(s.nu, s.scene.r, s.scene.mu)
+    dudeta = np.gradient(s.u, s.eta)
+    S = c["F1"] * s.w * dudeta
+    inner = slice(5, -5)
+    ratio = S[inner] / s.N[inner]
+    # np.gradient is second order on the non-uniform mesh: 1e-3 is its truncation, not a fudge
+    assert np.max(np.abs(ratio / math.tan(s.scene.alpha) - 1)) < 1e-3
+
+
+@pytest.mark.parametrize("which", ["fig9", "fig10_dense"])
+def test_formulations_agree(which, request):
+    a = request.getfixturevalue(which)
+    b = solve(a.scene, SolverOptions(formulation="height"), guess=a)
+    _check_balances(b)
+    for f in ("slip_velocity", "surface_velocity", "flow_rate"):
+        assert abs(getattr(a, f) - getattr(b, f)) <= 1e-6 * abs(getattr(a, f)), f
+
+
+def test_height_formulation_from_its_own_guess(fig9):
+    b = solve(BUILTIN["fig9"], SolverOptions(formulation="height"))
+    _check_balances(b)
+    assert abs(b.slip_velocity - fig9.slip_velocity) <= 1e-6 * fig9.slip_velocity
+
+
+def test_truncation_converges_exponentially():
+    sc = BUILTIN["fig9"]
+    prev, diffs = None, []
+    for X in (10.0, 15.0, 20.0, 25.0):
+        s = solve(sc, SolverOptions(x_top=X, tol=1e-10))
+        assert s.success and s.x_top == X and s.s[-1] == X
+        if prev is not None:
+            diffs.append(abs(s.surface_velocity - prev.surface_velocity) / s.surface_velocity)
+        prev = s
+    # each 5 units of x cut N_top by e^5 ~ 148: the change must shrink by at least 20 each time
+    assert diffs[1] < diffs[0] / 20 and diffs[2] < diffs[1] / 20
+    assert diffs[2] < 1e-8
+
+
+def test_manufactured_solution_order():
+    """Collocation of the generated system with a manufactured forcing is 4th order."""
+    P = Problem.from_scene(BUILTIN["fig9"])
+    mod, p = P.mod, P.p
+    L = 8.0
+
+    def exact(x):
+        y = np.array([2 * x + 0.3 * np.sin(x), 1 + 0.2 * x + 0.1 * np.cos(x),
+                      -1.5 - 0.25 * x + 0.3 * np.sin(0.7 * x), 0.05 * np.cos(0.5 * x)])
+        dy = np.array([2 + 0.3 * np.cos(x), 0.2 - 0.1 * np.sin(x),
+                       -0.25 + 0.21 * np.cos(0.7 * x), -0.025 * np.sin(0.5 * x)])
+        return y, dy
+
+    def forcing(x):
+        y, dy = exact(x)
+        return dy - mod.rhs_overburden(x, y, p)
+
+    r0 = mod.bc_overburden(exact(np.array([0.0]))[0][:, 0], exact(np.array([L]))[0][:, 0], p)
+    errs = []
+    ns = (11, 21, 41, 81)
+    for n in ns:
+        x = np.linspace(0, L, n)
+        # max_nodes = n freezes the mesh: Newton converges on it, refinement is refused
+        res = solve_bvp(lambda x, y: mod.rhs_overburden(x, y, p) + forcing(x),
+                        lambda a, b: mod.bc_overburden(a, b, p) - r0, x, exact(x)[0] + 0.01,
+                        fun_jac=lambda x, y: mod.jac_overburden(x, y, p),
+                        bc_jac=lambda a, b: mod.bc_jac_overburden(a, b, p),
+                        tol=1e-12, bc_tol=1e-12, max_nodes=n)
+        assert res.x.size == n
+        errs.append(np.max(np.abs(res.y - exact(res.x)[0])))
+    order = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert abs(order[-1] - 4.0) < 0.2, order
+
+
+@pytest.mark.parametrize("kind", list(GUESSES))
+def test_poor_guesses_never_report_a_static_bed_as_flow(kind):
+    s = solve(BUILTIN["fig9"], SolverOptions(continuation=False), guess=kind)
+    if s.success:
+        assert s.wall_w > 0.1 and s.max_nu < 0.6 and s.surface_velocity > 1.0
+        assert s.mass_balance_error < BALANCE_TOL
+    else:
+        assert s.status in ("static_bed", "not_converged")
+        assert s.eta.size == 0 and math.isnan(s.flow_rate)
+        assert s.last_iterate is not None and s.message
+
+
+def test_status_static_bed():
+    s = solve(BUILTIN["fig9"], SolverOptions(continuation=False), guess="dense")
+    assert s.status == "static_bed" and not s.success
+    assert "static bed" in s.message
+    phi = s.last_iterate[1][2]
+    assert np.median(phi) > 15      # nu within e^-15 of nu_m over most of the layer
+
+
+def test_status_not_converged():
+    s = solve(BUILTIN["fig9"], SolverOptions(continuation=False, max_nodes=120, initial_nodes=100, tol=1e-10), guess="dilute")
+    assert s.status == "not_converged" and not s.success
+    assert "maximum number of mesh nodes" in s.message
+
+
+def test_status_continuation_failed():
+    # figure 4's dense frictional case: every start falls to the static bed (see validation/)
+    s = solve(BUILTIN["fig4"], SolverOptions(guesses=("dense", "dilute")))
+    assert s.status == "continuation_failed" and not s.success
+    assert "continuation" in s.message
+    assert any(a[0].startswith("holdup x") for a in s.attempts)
+
+
+def test_solution_interpolant_matches_nodes(fig10_dense):
+    s = fig10_dense
+    f = s(s.eta[::7])
+    for k in ("u", "nu", "w", "N", "K"):
+        assert np.allclose(f[k], getattr(s, k)[::7], rtol=1e-9, atol=1e-12), k
+
+
+def test_summary_keys(fig9):
+    d = fig9.summary()
+    for k in ("status", "success", "message", "holdup", "alpha_deg", "slip_velocity", "surface_velocity",
+              "flow_rate", "wall_nu", "wall_w", "max_nu", "height", "mean_nu", "max_rms_residual",
+              "mass_balance_error", "momentum_balance_error", "energy_balance_error", "nodes", "wall_time_s"):
+        assert k in d
+    assert set(d["height"]) == {"0.01", "0.001", "0.0001"}
