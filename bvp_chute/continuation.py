@@ -94,7 +94,6 @@ def solve_for_height(scene: Scene, opt):
     t0 = time.perf_counter()
     H_target = float(scene.height)
     nu_s = float(scene.surface_nu)
-    from .solution import SURFACE_NUS
 
     def H_of(sol):
         if nu_s in sol.height:

@@ -229,7 +229,6 @@ def _crossing_height(pr: Profiles, nu_s: float):
 def diagnostics(pr: Profiles) -> dict:
     """Scalars and balance errors recomputed from the profiles (see module docstring)."""
     P = pr.P
-    sc = P.scene
     nodes = fields(P, pr.states(pr.s))
     pts, wts = pr.gauss()
     st = pr.states(pts)

@@ -259,6 +259,8 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
         if att.status == "converged":
             return _solution(P, att, opt, kind, attempts, (), t0)
         last = att
+    from .energy import energy_budget
+    budget = energy_budget(P).describe()
     if opt.continuation and not isinstance(guess, str):
         from .continuation import continue_holdup
         sol = continue_holdup(scene, opt, attempts, t0)
@@ -267,9 +269,9 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
         return _solution(P, replace(last, status="continuation_failed",
                                     message="no steady flowing solution was found: every initial guess "
                                     f"failed ({_tally(attempts)}) and continuation in holdup from "
-                                    "easier holdups did not reach the target"),
+                                    f"easier holdups did not reach the target; {budget}"),
                          opt, "none", attempts, (), t0)
-    return _solution(P, replace(last, message=f"{last.message}; attempts: {_tally(attempts)}"),
+    return _solution(P, replace(last, message=f"{last.message}; attempts: {_tally(attempts)}; {budget}"),
                      opt, kinds[-1], attempts, (), t0)
 
 
