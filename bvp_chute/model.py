@@ -116,7 +116,7 @@ def check_nu(nu, name="nu"):
     a = np.asarray(nu, dtype=float)
     bad = ~((a > 0) & (a < NU_M))
     if np.any(bad):
-        v = a[bad].flat[0] if a.ndim else float(a)
+        v = float(a[bad].flat[0]) if a.ndim else float(a)
         raise ValueError(f"{name} = {v!r} is outside the valid range (0, {NU_M}) (open interval; "
                          f"nu_m = {NU_M} is the packing limit of (6))")
     return a

@@ -194,8 +194,10 @@ def build_variant(radial_distribution: str = "ma_ahmadi", cg_flux: bool = False)
         Jb = sp.zeros(4, 4)
         for i, e in enumerate(res):
             for j in range(4):
-                Ja[i, j] = d_dphi(e) if j == 2 else sp.diff(e, ya[j])
-                Jb[i, j] = d_dphi(e) if j == 2 and e.has(yb[2]) else sp.diff(e, yb[j])
+                # the wall node's nu, z, chi belong to phi_a (d_dphi); phi_b enters, if at
+                # all, explicitly
+                Ja[i, j] = d_dphi(e) + sp.diff(e, ya[2]) if j == 2 else sp.diff(e, ya[j])
+                Jb[i, j] = sp.diff(e, yb[j])
         bcs[form] = (res, Ja, Jb, ya, yb)
     return Variant(name=variant_name(radial_distribution, cg_flux),
                    radial_distribution=radial_distribution, cg_flux=cg_flux, chi=chi_e,

@@ -3,7 +3,7 @@
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'index'.
 Index of the generated variants and the names they share.
 """
-# INPUT_HASH: 2e2ecbfdd9f82c26d77b3cb7b4afc33293468cd7d73a66d268a09a20637abd5a
+# INPUT_HASH: 3e4ad707e3fd1910d3690b9b13d6928cab34b34d608161e3f48e24f03a70bb04
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'carnahan_starling'.
 """
-# INPUT_HASH: 761977b4519dae13a8f7f47cb8301b713a6269e5eec9298d35be40931b8be58e
+# INPUT_HASH: 205e1d46675e27651d1f6c7eb6a30ea7ce9da4a72ea8186ebfdf7b04fbfbde35
 
 import numpy
 from scipy.special import expit

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'carnahan_starling_cgflux'.
 """
-# INPUT_HASH: e68f8172732db01ade058697e36095beb04204e2b0004011e8e3dc93c86bb6c2
+# INPUT_HASH: 53d3818dd9b5b8c63e9221dadc55a8e86004f047bb4a6a25952061f156c33e06
 
 import numpy
 from scipy.special import expit

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'lun_savage'.
 """
-# INPUT_HASH: ff9b0019fdcbb21a11d15032af976335aa8c2a0f304b86832f8a3932a4542f03
+# INPUT_HASH: 5bc97a72862a66b948e33a4e29819e72def18c94e9b2ff94d2dcbd90ff66ff0a
 
 import numpy
 from scipy.special import expit

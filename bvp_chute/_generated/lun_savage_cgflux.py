@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'lun_savage_cgflux'.
 """
-# INPUT_HASH: f85f114a53f6ea8e49e1a5b90424a2c0953c7a6b27ba98bf5386a9a9833bfb4a
+# INPUT_HASH: 9a886f8158dd6748817862497085358c52ee7970c1ff6b4626bba7377a4454a3
 
 import numpy
 from scipy.special import expit

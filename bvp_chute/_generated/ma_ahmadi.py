@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'ma_ahmadi'.
 """
-# INPUT_HASH: 91e229e45079a3d6cbd24828eb36092fcd34ec7f0b02fdc9f459ddb7c79f1074
+# INPUT_HASH: 9a384f4912e49bad4a8847bb93fd9eb58a37e9fd107a01185345c3e6167be1d8
 
 import numpy
 from scipy.special import expit

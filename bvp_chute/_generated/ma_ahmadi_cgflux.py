@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'ma_ahmadi_cgflux'.
 """
-# INPUT_HASH: c656ed0ea21b965011dbac4a9481d1e8d651a381665962bd668db5998be727d8
+# INPUT_HASH: 331ab11850d6b7070e9157b68a5e73902575ffc4da76b67e713869cd4c43e34a
 
 import numpy
 from scipy.special import expit

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'wall'.
 """
-# INPUT_HASH: ea9714c7521177f463d88ad0728b206a1499762ce4c4d8a92919a8d7d4640602
+# INPUT_HASH: c2b47e8d00db7df5d1b56352f02c06932bf0ac86f92721ef55ca593cb73525c1
 
 import numpy
 
