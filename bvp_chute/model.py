@@ -86,6 +86,18 @@ class ModelOptions:
         _choice("g2_prefactor", self.g2_prefactor, tuple(G2_PREFACTORS))
         _choice("wall_friction", self.wall_friction, tuple(WALL_FRICTION))
 
+    @classmethod
+    def paper_evidence(cls, **changes) -> "ModelOptions":
+        """The readings the paper's stated (H, mean nu) pairs point to.
+
+        b_reading "inverse", b_length "d" (as the defaults) but G2's prefactor sigma_0/sigma
+        as printed in (46): with it figure 10's dense steady state has H(1e-3) = 14.0 and
+        mean nu 0.444, the paper's (14, 0.444); with the derived sigma_0/d it has (10.1,
+        0.614).  See validation/readings_vs_paper_pairs.py.
+        """
+        return cls(**{"b_reading": "inverse", "b_length": "d", "g2_prefactor": "sigma0_over_sigma",
+                      **changes})
+
     @property
     def variant(self) -> str:
         """Name of the generated module this model uses."""

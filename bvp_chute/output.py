@@ -1,7 +1,13 @@
-"""Writing a solution: profile.csv, summary.json and a three-panel profile.png."""
+"""Writing results: profile.csv, summary.json and a three-panel profile.png per solve,
+and for a sweep one CSV row of summary scalars per value and overlaid profile plots.
+
+The column and key names here are the CLI's contract (README, tests): add, never rename.
+"""
 from __future__ import annotations
 
+import csv
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -27,16 +33,20 @@ def write_summary_json(sol: Solution, path: Path, extra: dict | None = None) -> 
     return path
 
 
-def plot_profiles(sols, path: Path, labels=None, eta_max=None) -> Path:
-    """u, nu and w against eta/d, as in the paper's figures (a), (b), (c)."""
+def plot_profiles(sols, path: Path, labels=None, eta_max=None, title=None) -> Path:
+    """u, nu and w against eta/d, as in the paper's figures (a), (b), (c).
+
+    ``sols`` may hold several solutions (a sweep): they are overlaid, one label each;
+    failed solves are left out (with their labels).
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    sols = [s for s in sols if s.success]
-    labels = labels or [s.scene.name for s in sols]
+    labels = list(labels) if labels is not None else [s.scene.name for s in sols]
+    pairs = [(s, lab) for s, lab in zip(sols, labels) if s.success]
     fig, axes = plt.subplots(1, 3, figsize=(11, 4.2), sharey=True)
-    for s, lab in zip(sols, labels):
+    for s, lab in pairs:
         top = eta_max or (s.height[1e-3] * 1.15 if np.isfinite(s.height[1e-3]) else s.eta[-1])
         keep = s.eta <= top
         for ax, f in zip(axes, ("u", "nu", "w")):
@@ -46,6 +56,8 @@ def plot_profiles(sols, path: Path, labels=None, eta_max=None) -> Path:
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(r"$\eta = y/d$")
     axes[0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -56,6 +68,50 @@ def write_solution(sol: Solution, out_dir, extra=None) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = [write_profile_csv(sol, out / "profile.csv"), write_summary_json(sol, out / "summary.json", extra)]
+    png = out / "profile.png"
     if sol.success:
-        paths.append(plot_profiles([sol], out / "profile.png"))
+        paths.append(plot_profiles([sol], png, title=_title(sol)))
+    elif png.exists():
+        png.unlink()        # a picture of an earlier run must not pass for this one
     return paths
+
+
+def _title(sol: Solution) -> str:
+    sc = sol.scene
+    amount = f"holdup {sc.holdup:.4g}" if sc.holdup is not None else f"H({sc.surface_nu:g}) = {sc.height:g}"
+    return (f"{sc.name}: alpha = {sc.alpha_deg:g} deg, r = {sc.r:g}, r_w = {sc.r_w:g}, mu = {sc.mu:g}, "
+            f"mu_w = {sc.mu_w:g}, s_hat = {sc.s_hat:g}, d_hat = {sc.d_hat:g}, {amount}")
+
+
+#: Leading columns of a sweep's CSV; the summary scalars follow (dicts flattened as
+#: ``height_0.001``), then how each value was reached.
+SWEEP_LEAD = ("param", "value")
+
+
+def _flat(summary: dict) -> dict:
+    out = {}
+    for k, v in summary.items():
+        if isinstance(v, dict):
+            out.update({f"{k}_{kk}": vv for kk, vv in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
+def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
+    """One row per value: ``param, value``, the summary scalars, and ``reached``."""
+    rows = []
+    for i, (v, s) in enumerate(zip(values, sols)):
+        row = {"param": param, "value": float(v), **_flat(s.summary())}
+        row["reached"] = how[i] if how else ""
+        rows.append(row)
+    cols = list(SWEEP_LEAD)
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if isinstance(r.get(k), float) and not math.isfinite(r[k]) else r.get(k, ""))
+                        for k in cols})
+    return path

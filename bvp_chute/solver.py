@@ -96,14 +96,21 @@ class _StaticBed(Exception):
         self.s, self.y = s, y
 
 
-#: A converged profile is a (sliding) static bed when w at the mass median (N = N0/2)
-#: is below this, in units of (dg)^1/2: the bulk is frozen, whatever the wall slip.
+#: A converged profile is a (sliding) static bed when w at the mass median (N = N0/2) or
+#: at the surface is below this, in units of (dg)^1/2: the bulk or the surface is frozen
+#: (a saltation layer of scale height w^2 F0/cos(alpha) < 1e-6 d), whatever the wall slip.
 FROZEN_W = 1e-3
 
 
 def _is_static(phi) -> bool:
     z = nu_z_from_phi(phi)[1]
     return bool(np.mean(z < STATIC_GAP) > 0.5)
+
+
+def _top_w(P: Problem, s, y, form) -> float:
+    """w at the top of the domain: a flow ends in a hot, dilute saltation layer."""
+    N = P.N0 * np.exp(-s[-1]) if form == "overburden" else np.exp(y[0, -1])
+    return float(P.w_from(N, y[2, -1]))
 
 
 def _median_w(P: Problem, s, y, form) -> float:
@@ -150,12 +157,12 @@ def _run(P: Problem, s, y, opt: SolverOptions) -> _Attempt:
                         "over most of the layer)", e.s, e.y)
     ok_numbers = np.all(np.isfinite(res.y))
     if res.status == 0 and ok_numbers:
-        wm = _median_w(P, res.x, res.y, form)
-        if _is_static(res.y[2]) or wm < FROZEN_W:
-            return _Attempt("static_bed", "converged to a static (possibly sliding) packed bed: at the "
-                            f"mass median w = {wm:.3g} < {FROZEN_W:g} and nu = "
-                            f"{float(nu_z_from_phi(res.y[2]).__getitem__(0).max()):.6g}; not a flow",
-                            res.x, res.y, res)
+        wm, wt = _median_w(P, res.x, res.y, form), _top_w(P, res.x, res.y, form)
+        if _is_static(res.y[2]) or wm < FROZEN_W or wt < FROZEN_W:
+            return _Attempt("static_bed", "converged to a static (possibly sliding) packed bed: w = "
+                            f"{wm:.3g} at the mass median and {wt:.3g} at the surface (frozen below "
+                            f"{FROZEN_W:g}), max nu = {float(nu_z_from_phi(res.y[2])[0].max()):.6g}; "
+                            "not a flow", res.x, res.y, res)
         return _Attempt("converged", res.message, res.x, res.y, res, float(np.max(res.rms_residuals)))
     reason = {1: "the maximum number of mesh nodes was exceeded",
               2: "a singular Jacobian was encountered",
