@@ -8,6 +8,7 @@ from .model import ModelOptions, coefficients, wall_constants
 from .scene import Scene
 from .solver import SolverOptions, solve
 from .solution import Solution
+from .scenefile import load_scene
 
-__all__ = ["ModelOptions", "Scene", "Solution", "SolverOptions", "coefficients", "solve", "wall_constants"]
+__all__ = ["ModelOptions", "Scene", "Solution", "SolverOptions", "coefficients", "load_scene", "solve", "wall_constants"]
 __version__ = "0.1.0"

@@ -25,12 +25,12 @@ RADIAL_DISTRIBUTIONS = gen.RADIAL_DISTRIBUTIONS
 
 #: Readings of B in (17): name -> what it means.
 B_READINGS = {
-    "inverse": "B = pi (1 + 5/(8 nu chi)) / (12 sqrt 2)",
     "linear": "B = pi (1 + (5/8) nu chi) / (12 sqrt 2)",
+    "inverse": "B = pi (1 + 5/(8 nu chi)) / (12 sqrt 2)",
     "sqrt2_up": "B = pi (1 + (5/8) nu chi) sqrt 2 / 12",
 }
 #: What B multiplies in (1 + B l): d/sigma_0 as in (B15), or sigma/sigma_0 as in (16), (46).
-B_LENGTHS = {"d": "d/sigma_0 (B15), (B23)", "sigma": "sigma/sigma_0 (16), (46)"}
+B_LENGTHS = {"sigma": "sigma/sigma_0 (16), (46)", "d": "d/sigma_0 (B15), (B23)"}
 #: Prefactor of G2: sigma_0/d (derived from eta = y/d), or sigma_0/sigma as printed in (46).
 G2_PREFACTORS = {"sigma0_over_d": "sigma_0/d (derived)", "sigma0_over_sigma": "sigma_0/sigma (printed (46))"}
 #: Factor of mu_w in the wall dissipation: 2 in (15), pi/2 in (B24).
@@ -53,26 +53,31 @@ class ModelOptions:
     concentration_gradient_flux : bool
         Keep the concentration-gradient term of the energy flux (11).  The paper drops
         it (§4); default False.
-    b_reading : {"inverse", "linear", "sqrt2_up"}
-        Grouping of B = pi(1 + 5/8 nu chi)/12 sqrt 2 in (17).  Provisional default
-        "inverse", B = pi(1 + 5/(8 nu chi))/(12 sqrt 2): the anisotropic part of the
-        distribution (B14) gives a kinetic stress that, matched to the chi^-1 part of
-        (10), requires B ~ 0.131/(nu chi) as nu -> 0; only this grouping has that form
-        (0.116/(nu chi)).  See the derivation report.
-    b_length : {"d", "sigma"}
-        d/sigma_0 beside B as in (B15) (default: (B14) carries d B), or sigma/sigma_0 as
-        in (16), (46).
+    b_reading : {"linear", "inverse", "sqrt2_up"}
+        Grouping of B = pi(1 + 5/8 nu chi)/12 sqrt 2 in (17).  Default "linear",
+        B = pi(1 + (5/8) nu chi)/(12 sqrt 2), the literal reading, on the evidence of the
+        paper's own cases: with it 26 of the 40 built-in scenes of figures 3-19 have a
+        flowing steady state, with "inverse" 4 (validation/readings_solvability.py), and
+        the paper computed them all.  The kinetic-theory argument of the derivation report
+        (matching (B14) to the chi^-1 part of (10) gives B ~ 0.131/(nu chi) as nu -> 0)
+        favours "inverse"; the authors evidently did not compute with it.
+    b_length : {"sigma", "d"}
+        What multiplies B in (1 + B l): sigma/sigma_0 as in (16), (46) (default), or
+        d/sigma_0 as in (B15).  The derivation cannot decide; with "linear", "sigma" brings
+        figure 10's dense state nearest the paper's (H, mean nu) = (14, 0.444)
+        (validation/readings_vs_paper_pairs.py).
     g2_prefactor : {"sigma0_over_d", "sigma0_over_sigma"}
-        sigma_0/d, which the scaling eta = y/d of (26) gives (default), or the printed
-        sigma_0/sigma of (46).
+        sigma_0/d, which the scaling eta = y/d of (26) gives (default: the derivation
+        decides), or the printed sigma_0/sigma of (46), which the paper's figure 10 pair
+        suggests the authors computed with (see ``paper_evidence``).
     wall_friction : {"paper", "appendix_b"}
         2 mu_w as in (15) (default) or (pi/2) mu_w as in (B24).
     """
 
     radial_distribution: str = "ma_ahmadi"
     concentration_gradient_flux: bool = False
-    b_reading: str = "inverse"
-    b_length: str = "d"
+    b_reading: str = "linear"
+    b_length: str = "sigma"
     g2_prefactor: str = "sigma0_over_d"
     wall_friction: str = "paper"
 
@@ -88,14 +93,14 @@ class ModelOptions:
 
     @classmethod
     def paper_evidence(cls, **changes) -> "ModelOptions":
-        """The readings the paper's stated (H, mean nu) pairs point to.
+        """The readings the paper's own results point to: every wall term as printed.
 
-        b_reading "inverse", b_length "d" (as the defaults) but G2's prefactor sigma_0/sigma
-        as printed in (46): with it figure 10's dense steady state has H(1e-3) = 14.0 and
-        mean nu 0.444, the paper's (14, 0.444); with the derived sigma_0/d it has (10.1,
-        0.614).  See validation/readings_vs_paper_pairs.py.
+        b_reading "linear", b_length "sigma" (as the defaults) and G2's prefactor
+        sigma_0/sigma as printed in (46): with it figure 10's dense steady state has
+        H(1e-3) = 14.2 and mean nu 0.437 against the paper's (14, 0.444); with the derived
+        sigma_0/d, (12.3, 0.504).  See validation/readings_vs_paper_pairs.py.
         """
-        return cls(**{"b_reading": "inverse", "b_length": "d", "g2_prefactor": "sigma0_over_sigma",
+        return cls(**{"b_reading": "linear", "b_length": "sigma", "g2_prefactor": "sigma0_over_sigma",
                       **changes})
 
     @property

@@ -36,6 +36,7 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import textwrap
 import tomllib
 import warnings
 from dataclasses import dataclass, field, fields
@@ -81,8 +82,8 @@ SCHEMA = {
     "model": {
         "radial_distribution": _Key("str", "'ma_ahmadi', 'carnahan_starling', 'lun_savage'"),
         "concentration_gradient_flux": _Key("bool", "true or false"),
-        "b_reading": _Key("str", "'inverse', 'linear', 'sqrt2_up'"),
-        "b_length": _Key("str", "'d', 'sigma'"),
+        "b_reading": _Key("str", "'linear', 'inverse', 'sqrt2_up'"),
+        "b_length": _Key("str", "'sigma', 'd'"),
         "g2_prefactor": _Key("str", "'sigma0_over_d', 'sigma0_over_sigma'"),
         "wall_friction": _Key("str", "'paper', 'appendix_b'"),
     },
@@ -144,7 +145,7 @@ def _show(value) -> str:
 def _type_name(value) -> str:
     if isinstance(value, bool):
         return "a boolean"
-    return {int: "an integer", float: "a number", str: "a string", list: "an array",
+    return {int: "an integer", float: "a float", str: "a string", list: "an array",
             dict: "a table"}.get(type(value), f"a {type(value).__name__}")
 
 
@@ -160,15 +161,17 @@ def _check_type(table: str, key: str, value, spec: _Key):
           "bool": isinstance(value, bool),
           "str_list": isinstance(value, list) and all(isinstance(v, str) for v in value)}[kind]
     if not ok:
+        allowed = spec.allowed if spec.allowed == _KIND_TEXT[kind] else f"{_KIND_TEXT[kind]}, {spec.allowed}"
         raise ValueError(f"{_qual(table, key)} = {_show(value)} ({_type_name(value)}) is not valid; "
-                         f"allowed: {_KIND_TEXT[kind]}, {spec.allowed}")
+                         f"allowed: {allowed}")
     if kind == "number" and not math.isfinite(value):
         raise ValueError(f"{_qual(table, key)} = {_show(value)} is not valid; allowed: a finite number, "
                          f"{spec.allowed}")
 
 
 def _unknown(table: str, key: str, value, allowed) -> ValueError:
-    near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
+    near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6) or \
+        [a for a in allowed if min(len(a), len(key)) >= 3 and (key.startswith(a) or a.startswith(key))][:1]
     hint = f"; did you mean {_qual(table, near[0])}?" if near else ""
     where = f"in [{table}]" if table else "at the top level"
     return ValueError(f"{_qual(table, key)} = {_show(value)} is not a known key; allowed {where}: "
@@ -240,7 +243,8 @@ def from_dict(data: dict, source: str = "<dict>", default_name: str = "scene") -
     solver = dict(t.get("solver", {}))
     method = solver.pop("method", "collocation")
     if method in PLANNED_METHODS:
-        raise ValueError(f"solver.method = {_show(method)} is not implemented yet; allowed: "
+        raise ValueError(f"solver.method = {_show(method)} (the iterative scheme of §5) is not "
+                         f"implemented yet; allowed: "
                          f"{', '.join(map(repr, METHODS))}")
     if method not in METHODS:
         raise ValueError(f"solver.method = {_show(method)} is not valid; allowed: "
@@ -330,7 +334,7 @@ def _toml_value(v) -> str:
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
     return str(v)
 
 
@@ -340,7 +344,7 @@ def to_toml(scene: Scene, solver: SolverOptions | None = None, method: str = "co
 
     Only the solver options that differ from the defaults are written.
     """
-    lines = [f"# {ln}" for ln in comment.splitlines()]
+    lines = [f"# {ln}" for para in comment.splitlines() for ln in textwrap.wrap(para, 86) or [""]]
     lines += [f"name = {_toml_value(scene.name)}", "", "[flow]",
               f"alpha_deg = {_toml_value(float(scene.alpha_deg))}"]
     if scene.holdup is not None:

@@ -70,6 +70,11 @@ _WHY_D = (f"sigma/d and s_hat {_CHOSEN}: s_hat = 0 as in figures 11 and 18; sigm
           "(d_hat = 2 as in figure 7, 1 as in figure 18, 0.5 as in figure 9)")
 
 
+def _holdup(mean_nu: float, height: float) -> float:
+    """mean nu x H/d, rounded to 12 digits so that scene files show 2.461, not 2.4610000000000003."""
+    return float(f"{mean_nu * height:.12g}")
+
+
 def _builtin():
     s, notes, figs = {}, {}, {}
 
@@ -82,16 +87,16 @@ def _builtin():
         add(3, f"fig3_s{sh:g}", "s_hat from the text (three curves); mu = 0.41 as in the caption "
             "(text 0.4)", **_DRAKE, s_hat=sh, height=16.0)
     add(4, "fig4", "holdup = 0.641 x 20 (stated mean nu); r = 0.9 as in the caption (text 0.91); "
-        "s_hat = 0, d_hat = 10 from the text", **_JOHNSON, holdup=0.641 * 20.0)
+        "s_hat = 0, d_hat = 10 from the text", **_JOHNSON, holdup=_holdup(0.641, 20.0))
     add(5, "fig5", "holdup = 0.547 x 6 (stated mean nu); otherwise as figure 4",
-        **_JOHNSON, holdup=0.547 * 6.0)
+        **_JOHNSON, holdup=_holdup(0.547, 6.0))
     add(6, "fig6", "", **_WALTON, height=9.0)
     add(7, "fig7", "d_hat = 2 as in the caption (the text says d_hat = 10)", **_CAMPBELL, r=0.6,
         height=25.0)
     add(8, "fig8", "as figure 7 (caption d_hat = 2) but r = 0.8, H/d = 30", **_CAMPBELL, r=0.8,
         height=30.0)
-    add(9, "fig9", "holdup = 0.107 x 23 (stated mean nu)", **_FIG9, holdup=0.107 * 23.0)
-    add(10, "fig10", "holdup = 0.444 x 14 (stated mean nu)", **_FIG9, holdup=0.444 * 14.0)
+    add(9, "fig9", "holdup = 0.107 x 23 (stated mean nu)", **_FIG9, holdup=_holdup(0.107, 23.0))
+    add(10, "fig10", "holdup = 0.444 x 14 (stated mean nu)", **_FIG9, holdup=_holdup(0.444, 14.0))
     for fig in (11, 12, 13):
         same = "" if fig == 11 else "; the flows of figure 11 ('for the conditions of figure 11')"
         for a in FIG11_ALPHAS:

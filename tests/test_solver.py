@@ -66,7 +66,9 @@ def test_momentum_ratio_pointwise(fig10_dense):
     c = coefficients(s.nu, s.scene.r, s.scene.mu)
     dudeta = np.gradient(s.u, s.eta)
     S = c["F1"] * s.w * dudeta
-    inner = slice(5, -5)
+    # where the layer carries load (N > 1e-3 N0); above it du/deta -> 0 and the relative
+    # error of a finite-difference derivative is meaningless
+    inner = (s.N > 1e-3 * s.N[0]) & (np.arange(s.N.size) > 0)
     ratio = S[inner] / s.N[inner]
     # np.gradient is second order on the non-uniform mesh: 1e-3 is its truncation, not a fudge
     assert np.max(np.abs(ratio / math.tan(s.scene.alpha) - 1)) < 1e-3
@@ -148,7 +150,8 @@ def test_poor_guesses_never_report_a_static_bed_as_flow(kind):
 
 
 def test_status_static_bed():
-    s = solve(BUILTIN["fig9"], SolverOptions(continuation=False), guess="dense")
+    # figure 4's smooth-wall frictional case: the dense start collapses (validation/dense_frictional_cases.py)
+    s = solve(BUILTIN["fig4"], SolverOptions(continuation=False), guess="dense")
     assert s.status == "static_bed" and not s.success
     assert "static bed" in s.message
     phi = s.last_iterate[1][2]
