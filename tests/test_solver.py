@@ -186,3 +186,18 @@ def test_summary_keys(fig9):
               "mass_balance_error", "momentum_balance_error", "energy_balance_error", "nodes", "wall_time_s"):
         assert k in d
     assert set(d["height"]) == {"0.01", "0.001", "0.0001"}
+
+
+def test_runtime_does_not_import_sympy():
+    """The numeric package solves, writes and reports diagnostics without SymPy."""
+    import subprocess
+    import sys
+    code = ("import sys, bvp_chute, bvp_chute.cli, bvp_chute.scenefile, bvp_chute.energy\n"
+            "from bvp_chute.scenes import BUILTIN\n"
+            "s = bvp_chute.solve(BUILTIN['fig10'], guess='dense')\n"
+            "assert s.success, s.message\n"
+            "bad = sorted(m for m in sys.modules if m == 'sympy' or m.startswith('sympy.') or m.startswith('symbolic'))\n"
+            "print(bad)\n"
+            "sys.exit(1 if bad else 0)\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
