@@ -7,11 +7,13 @@ out, steady flows:
 * P/eps = tan^2(alpha) nu F0 / (F1 F2), from (31), (32), (38) and S/N = tan(alpha) (52);
 * q_w/w = tan(alpha) u_w/w - (3/2) C_w, the energy flux into the flow at the wall per
   unit N and w, from the derived (49) and (50);
-* when P/eps < 1 for every nu and q_w > 0, the energy equation (29) makes K decrease
-  monotonically to 0, so K > 0, dw/deta < 0 (33) and w <= w_wall.  Then the budget
-  N0 q_w = int (eps - P) d(eta) <= w_wall max(F2/nu) N0^2 / (2 cos alpha) requires
-  holdup >= 2 min(q_w/w) / max(F2/nu).  Below that no steady flowing state exists
-  (this needs the energy flux without the concentration-gradient term);
+* when P/eps < 1 for every nu, the energy equation (29) makes K decrease strictly, and
+  K -> 0 at the free surface, so K > 0 everywhere: the wall must supply energy,
+  q_w(nu_w) > 0, and then dw/deta < 0 (33), w <= w_wall.  The budget
+  N0 q_w = int (eps - P) d(eta) <= w_wall max(F2/nu) N0^2 / (2 cos alpha) then confines
+  the wall state to  0 < q_w/w (nu_w) <= max(F2/nu) holdup / 2.  If no nu_w satisfies
+  this, no steady flowing state exists (this needs the energy flux without the
+  concentration-gradient term);
 * the conduction length at the wall l_c = w_w/|dw/deta|_w = k3/(G q_w/w), using
   N0 = G w_w^2 (30): how far from the wall its energy supply can be conducted.
 """
@@ -39,22 +41,38 @@ class EnergyBudget:
     wall_supply_per_w: np.ndarray
     F2_over_nu: np.ndarray
     conduction_length: np.ndarray
-    holdup_bound: float           # nan when the bound does not apply
+    admissible_wall: np.ndarray | None    # mask over nu; None when the bound does not apply
     holdup: float
 
     @property
+    def bound_applies(self) -> bool:
+        return self.admissible_wall is not None
+
+    @property
     def excludes_flow(self) -> bool:
-        """True when the bound proves that no steady flowing state exists."""
-        return math.isfinite(self.holdup_bound) and self.holdup < self.holdup_bound
+        """True when the budget proves that no steady flowing state exists."""
+        return self.bound_applies and not bool(np.any(self.admissible_wall))
+
+    def admissible_range(self):
+        """(min, max) of the sampled wall volume fractions the budget allows, or None."""
+        if not self.bound_applies or self.excludes_flow:
+            return None
+        v = self.nu[self.admissible_wall]
+        return float(v.min()), float(v.max())
+
+    def verdict(self) -> str:
+        if not self.bound_applies:
+            return "bound n/a (production exceeds dissipation at some nu)"
+        if self.excludes_flow:
+            return "NO steady flow can exist (no wall state satisfies the budget)"
+        lo, hi = self.admissible_range()
+        return f"wall nu must lie in [{lo:.6g}, {hi:.6g}] (sampled)"
 
     def describe(self) -> str:
         r = self.production_over_dissipation
         q = self.wall_supply_per_w
         s = (f"energy budget: bulk production/dissipation {r.min():.3g}..{r.max():.3g}, "
-             f"wall net supply q_w/w {q.min():.3g}..{q.max():.3g}")
-        if math.isfinite(self.holdup_bound):
-            s += (f"; a steady flow needs holdup >= {self.holdup_bound:.4g} "
-                  f"({'violated: NO steady flow exists' if self.excludes_flow else 'satisfied'})")
+             f"wall net supply q_w/w {q.min():.3g}..{q.max():.3g}; {self.verdict()}")
         lc = self.conduction_length[-1]
         if math.isfinite(lc):
             s += f"; conduction length at a packed wall {lc:.3g} d"
@@ -75,7 +93,9 @@ def energy_budget(P: Problem) -> EnergyBudget:
     qw = P.tan_a * slip / w_a - 1.5 * P.wall.C_w
     F2nu = c["F2"] / nu
     cg = P.scene.model.concentration_gradient_flux
-    bound = 2 * qw.min() / F2nu.max() if (ratio.max() < 1 and qw.min() > 0 and not cg) else math.nan
+    admissible = None
+    if ratio.max() < 1 and not cg:
+        admissible = (qw > 0) & (qw <= F2nu.max() * P.holdup / 2)
     lc = np.where(qw > 0, c["k3"] / (c["G"] * np.where(qw > 0, qw, 1.0)), np.nan)
     return EnergyBudget(nu=nu, production_over_dissipation=ratio, wall_supply_per_w=qw,
-                        F2_over_nu=F2nu, conduction_length=lc, holdup_bound=bound, holdup=P.holdup)
+                        F2_over_nu=F2nu, conduction_length=lc, admissible_wall=admissible, holdup=P.holdup)

@@ -14,7 +14,6 @@ Writes validation/results/dense_frictional_cases.md.
 """
 from __future__ import annotations
 
-import math
 import warnings
 from pathlib import Path
 
@@ -28,7 +27,8 @@ from bvp_chute.scenes import BUILTIN
 
 CASES = ("fig4", "fig5", "fig3_s0", "fig3_s0.2", "fig3_s0.4")
 READINGS = {"default": ModelOptions(),
-            "paper-evidence": ModelOptions(b_reading="inverse", b_length="d", g2_prefactor="sigma0_over_sigma")}
+            "paper_evidence()": ModelOptions.paper_evidence(),
+            "kinetic-limit B": ModelOptions(b_reading="inverse", b_length="d")}
 
 
 def analyse(name, model):
@@ -49,7 +49,7 @@ def analyse(name, model):
             runs.append(f"{g}: {s.status} after {np.size(it[0]) if it is not None else 0} nodes; "
                         f"median packing gap 1 - nu/nu_m of the last iterate {np.median(zz):.1e}")
     return dict(scene=sc, ratio=bud.production_over_dissipation, qw=bud.wall_supply_per_w,
-                F2nu=bud.F2_over_nu, bound=bud.holdup_bound, lc=bud.conduction_length, runs=runs)
+                F2nu=bud.F2_over_nu, verdict=bud.verdict(), lc=bud.conduction_length, runs=runs)
 
 
 def main():
@@ -58,16 +58,14 @@ def main():
              "Figure 3 states only H/d = 16; its holdup is taken as 8 (mean nu 0.5).", ""]
     for rname, model in READINGS.items():
         lines += [f"## Readings: {rname} ({model.b_reading}, {model.b_length}, {model.g2_prefactor})", "",
-                  "| case | holdup | P/eps min..max | q_w/w min..max | max F2/nu | existence bound on holdup "
+                  "| case | holdup | P/eps min..max | q_w/w min..max | max F2/nu | energy-budget verdict "
                   "| l_c at nu_w = 0.6, 0.64, 0.6439 |", "|---|---|---|---|---|---|---|"]
         details = []
         for name in CASES:
             a = analyse(name, model)
             sc = a["scene"]
             i = [int(np.argmin(np.abs(NU_SAMPLES - v))) for v in (0.6, 0.64, 0.6439)]
-            b = a["bound"]
-            verdict = ("n/a (P/eps > 1 somewhere)" if not math.isfinite(b) else
-                       f"{b:.3g}: {'NO steady flow can exist' if sc.holdup < b else 'not excluded'}")
+            verdict = a["verdict"]
             lines.append(f"| {name} | {sc.holdup:.4g} | {a['ratio'].min():.3f}..{a['ratio'].max():.3f} | "
                          f"{a['qw'].min():.3g}..{a['qw'].max():.3g} | {a['F2nu'].max():.3g} | {verdict} | "
                          + ", ".join(f"{a['lc'][k]:.3g}" for k in i) + " |")

@@ -1,0 +1,163 @@
+"""Cross-check: the §5 iterative scheme (``paper_scheme``) against the collocation solver.
+
+Both methods solve the same scene (same generated coefficients, same derived wall
+conditions, same holdup).  They share no discretisation: the §5 scheme is a
+finite-difference Picard iteration on the cosine grid (53) over [0, H], the collocation
+solver a 4th-order collocation in the overburden coordinate with adaptive mesh.
+
+The §5 scheme is started from its own analytic guess (never from the collocation
+profile), and the collocation solver is then asked for the steady state of the same
+regime (dense or dilute) so that the two describe the same state; the collocation
+solver's default answer is reported as well, since a scene can have both states.
+
+Agreement to expect: the §5 scheme is second order in 1/n (validation/
+paper_scheme_grid_refinement.py measures it); at n = 150 its error is ~1e-3 relative in
+the slip, surface velocity and flow rate on figures 9 and 10 (dilute states), the
+collocation error (tol 1e-8) is negligible against that.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .paper_scheme import PaperOptions, PaperResult, solve_paper
+from .scene import Scene
+from .solver import SolverOptions, solve
+
+SCALARS = ("slip_velocity", "surface_velocity", "flow_rate", "wall_nu", "wall_w")
+
+
+def compare(paper: PaperResult, sol) -> dict:
+    """Differences of the scalars and the largest profile differences at the grid nodes.
+
+    Profiles are compared at the §5 nodes that lie inside the collocation domain;
+    ``max_rel_*`` divides by the largest |value| of the collocation profile.
+    """
+    out = {"scalars": {}}
+    pc = paper.comparable()
+    for k in SCALARS:
+        a, b = float(pc[k]), float(getattr(sol, k))
+        out["scalars"][k] = dict(paper=a, collocation=b, diff=a - b,
+                                 rel=(a - b) / abs(b) if b != 0 else math.nan)
+    e = paper.eta[paper.eta <= sol.eta[-1]]
+    ref = sol(e)
+    prof = {}
+    for k in ("u", "nu", "w"):
+        p = getattr(paper, k)[: e.size]
+        d = np.abs(p - ref[k])
+        i = int(np.argmax(d))
+        prof[k] = dict(max_abs=float(d[i]), at_eta=float(e[i]),
+                       max_rel=float(d[i] / np.max(np.abs(ref[k]))))
+    out["profiles"] = prof
+    out["common_eta"] = [float(e[0]), float(e[-1])]
+    return out
+
+
+def _regime(nu_max):
+    return "dense" if nu_max >= 0.3 else "dilute"
+
+
+def crosscheck(scene: Scene, out_dir=None, paper_options: PaperOptions | None = None,
+               solver_options: SolverOptions | None = None, guess="dilute") -> dict:
+    """Run both solvers on ``scene`` and compare them.
+
+    Parameters
+    ----------
+    scene : Scene
+        Must give a holdup.
+    out_dir : path, optional
+        If given, writes ``crosscheck.json`` (this dict) and ``crosscheck.png`` (u, nu, w
+        of both methods on one figure) there.
+    paper_options : PaperOptions, optional
+    solver_options : SolverOptions, optional
+    guess : {"dilute", "dense"} or float
+        The §5 scheme's initial guess (its analytic guesses; see ``solve_paper``).
+
+    Returns
+    -------
+    dict
+        ``paper`` (PaperResult.summary()), ``collocation`` (Solution.summary() of the
+        state of the same regime), ``collocation_default`` (regime and status of the
+        collocation solver's default answer), ``comparison`` (see ``compare``), the
+        iteration counts and times, and ``agree`` (both succeeded and the same regime).
+        The live objects are under the keys ``_paper`` and ``_collocation`` (not written).
+    """
+    t = time.perf_counter()
+    paper = solve_paper(scene, paper_options, guess=guess)
+    t_paper = time.perf_counter() - t
+    opt = solver_options or SolverOptions()
+    t = time.perf_counter()
+    default = solve(scene, opt)
+    t_default = time.perf_counter() - t
+    sol, t_sol = default, t_default
+    if paper.success:
+        want = _regime(float(np.max(paper.nu)))
+        if not (default.success and default.regime == want):
+            t = time.perf_counter()
+            alt = solve(scene, opt, guess=want)
+            t_alt = time.perf_counter() - t
+            if alt.success and alt.regime == want:
+                sol, t_sol = alt, t_alt
+    out = {
+        "scene": scene.name,
+        "paper": paper.summary(),
+        "collocation": sol.summary(),
+        "collocation_default": {"status": default.status, "regime": default.regime,
+                                "guess": default.guess, "wall_time_s": t_default},
+        "paper_iterations": paper.iterations,
+        "paper_time_s": t_paper,
+        "collocation_nodes": int(sol.nodes),
+        "collocation_attempts": len(sol.attempts),
+        "collocation_time_s": t_sol,
+        "agree": bool(paper.success and sol.success
+                      and _regime(float(np.max(paper.nu))) == sol.regime),
+    }
+    if paper.success and sol.success:
+        out["comparison"] = compare(paper, sol)
+    if out_dir is not None:
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        (d / "crosscheck.json").write_text(json.dumps(out, indent=2, default=_jsonable))
+        if paper.success and sol.success:
+            plot(paper, sol, d / "crosscheck.png", title=scene.name)
+            out["plot"] = str(d / "crosscheck.png")
+    out["_paper"], out["_collocation"] = paper, sol
+    return out
+
+
+def _jsonable(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return str(v)
+
+
+def plot(paper: PaperResult, sol, path, title=""):
+    """u, nu, w against eta: collocation (line) and the §5 scheme (markers)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    top = min(sol.height.get(1e-4, math.nan) if math.isfinite(sol.height.get(1e-4, math.nan)) else sol.eta[-1],
+              sol.eta[-1]) * 1.1
+    fig, axs = plt.subplots(1, 3, figsize=(11, 4), sharey=True)
+    sel = paper.eta <= top
+    for ax, k, lab in zip(axs, ("u", "nu", "w"), ("u/(dg)^1/2", "nu", "w = (k/dg)^1/2")):
+        m = sol.eta <= top
+        ax.plot(getattr(sol, k)[m], sol.eta[m], "-", label="collocation")
+        ax.plot(getattr(paper, k)[sel], paper.eta[sel], ".", ms=3, label=f"§5 scheme (n = {paper.options.n})")
+        ax.set_xlabel(lab)
+    axs[0].set_ylabel("eta = y/d")
+    axs[0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+__all__ = ["crosscheck", "compare", "plot", "SCALARS"]
