@@ -6,8 +6,8 @@ Run:  python validation/convergence_collocation.py
    free surface (x -> infinity).  For x_top = 10 ... 40 at tol 1e-10, the change of the
    slip velocity, surface velocity, flow rate and H(1e-4) from the x_top = 40 profile.
    The error should fall like N_top/N0 = e^{-x_top}.
-2. Work-precision: tol = 1e-3 ... 1e-10 at x_top = 25: nodes, median wall time of 3
-   solves, and the error of the same outputs against a tol = 1e-11 reference.
+2. Work-precision: tol = 1e-3 ... 1e-9 at x_top = 25: nodes, median wall time of 3
+   solves, and the error of the same outputs against a tol = 1e-10 reference.
 
 Cases: figure 9 (dilute state) and figure 10 (its dense state).  Writes
 validation/results/convergence_collocation.md.
@@ -51,10 +51,10 @@ def main():
                   "### Tolerance (x_top = 25)", "",
                   "| tol | nodes | median time (ms) | slip err | surface u err | flow rate err | max balance err |",
                   "|---|---|---|---|---|---|---|"]
-        tight = solve(sc, SolverOptions(tol=1e-11, max_nodes=200000), guess=guess)
+        tight = solve(sc, SolverOptions(tol=1e-10, max_nodes=200000), guess=guess)
         if not tight.success:
-            raise RuntimeError(f"{name}: the tol 1e-11 reference did not converge: {tight.message}")
-        for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
+            raise RuntimeError(f"{name}: the tol 1e-10 reference did not converge: {tight.message}")
+        for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
             opt = SolverOptions(tol=tol, max_nodes=100000)
             ts, s = [], None
             for _ in range(3):
@@ -68,7 +68,7 @@ def main():
             lines.append(f"| {tol:g} | {s.nodes} | {1e3 * statistics.median(ts):.1f} | "
                          + " | ".join(f"{rel(getattr(s, f), getattr(tight, f)):.1e}" for f in FIELDS)
                          + f" | {bal:.1e} |")
-        lines += ["", f"Reference tol 1e-11: {tight.nodes} nodes.", ""]
+        lines += ["", f"Reference tol 1e-10: {tight.nodes} nodes.", ""]
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
     (out / "convergence_collocation.md").write_text("\n".join(lines) + "\n")

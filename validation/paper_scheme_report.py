@@ -1,0 +1,166 @@
+"""What the §5 scheme converges to (issue 5, item 2), with numbers.
+
+    python validation/paper_scheme_report.py
+
+writes validation/results/paper_scheme_report.md (and .json).  Sections:
+
+A. (62) as printed, closed at the free surface with nu_n = 0 (closure="surface"), with
+   the derived and the printed sign, started from the converged state of the
+   holdup-fixed scheme (the most favourable start there is).
+B. The holdup-fixed scheme (closure="holdup", N(0) = m cos alpha) from its own analytic
+   guesses, against collocation.
+C. The dense steady states (collocation's answer for fig9, fig10 "dense"), used as the
+   start of the holdup-fixed scheme: whether the 1e-4 stopping rule fires, the residual
+   when it does, and where the iteration goes when continued.
+D. What each printed form of §5 does, one at a time (fig10, dilute state).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from bvp_chute import solve  # noqa: E402
+from bvp_chute.paper_scheme import PRINTABLE, PaperOptions, _Model, solve_paper  # noqa: E402
+from bvp_chute.problem import Problem  # noqa: E402
+from bvp_chute.scenes import BUILTIN  # noqa: E402
+
+
+def f(x, d=4):
+    return f"{x:.{d}g}" if isinstance(x, (float, int, np.floating)) and math.isfinite(x) else str(x)
+
+
+def section_a(lines, data):
+    lines += ["## A. (62) with nu_n = 0 at the top node (closure = surface)", ""]
+    for name in ("fig9", "fig10"):
+        base = solve_paper(BUILTIN[name], PaperOptions(), guess="dilute")
+        P = Problem.from_scene(BUILTIN[name])
+        M = _Model(P)
+        h = np.diff(base.eta)
+        F00 = float(M.coef(np.array([0.0]))["F0"][0])
+        w_crit = math.sqrt(P.cos_a * h[-1] / (2 * F00))
+        lines += [f"### {name}: start = converged holdup-fixed state (holdup {f(base.holdup)}, "
+                  f"H = {f(base.height)}, n = 150)", "",
+                  f"A nontrivial root nu_(n-1) > 0 of (62) needs w_(n-1)^2 < cos(a) h_(n-1)/(2 F0(nu)) "
+                  f"<= cos(a) h_(n-1)/(2 F0(0)): w_(n-1) < {f(w_crit)}; the start has w_(n-1) = "
+                  f"{f(base.w[-2])}. With nu_(n-1) = 0 the same holds at n-2, and so on down to the wall.", "",
+                  "| (62) sign | Theta | status | iterations | holdup after k = 1, 2, 3, 5, last | "
+                  "residual at k = 1, last | change (stopping-rule quantity) k = 1, last |",
+                  "|---|---|---|---|---|---|---|"]
+        for pr in (frozenset(), frozenset({"51"})):
+            for th in (1.0, 0.7, 0.3):
+                r = solve_paper(BUILTIN[name], PaperOptions(closure="surface", theta_w=th, theta_v=th,
+                                                             height=base.height, printed=pr, max_iter=300),
+                                guess=base)
+                hh = r.history["holdup"]
+                pick = [hh[i] for i in (0, 1, 2, 4) if i < hh.size] + [hh[-1]]
+                lines.append(f"| {'printed (-)' if pr else 'derived (+)'} | {th:g} | {r.status} | {r.iterations} | "
+                             f"{', '.join(f(x, 3) for x in pick)} | {f(r.history['residual'][0], 3)}, "
+                             f"{f(r.history['residual'][-1], 3)} | {f(r.history['change'][0], 3)}, "
+                             f"{f(r.history['change'][-1], 3)} |")
+                data.setdefault("A", []).append(dict(scene=name, printed=sorted(pr), theta=th, status=r.status,
+                                                     iterations=r.iterations, holdup=hh.tolist(),
+                                                     residual=r.history["residual"].tolist()))
+        lines.append("")
+
+
+def section_b(lines, data):
+    lines += ["## B. Holdup fixed, N(0) = m cos(alpha) (closure = holdup), n = 150, Theta = 0.7, tol 1e-4", "",
+              "| scene | guess | status | iterations | s | holdup | residual | slip (coll.) | surface u (coll.) | "
+              "flow (coll.) | wall nu (coll.) | wall w (coll.) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name in ("fig9", "fig10"):
+        for g in ("dilute", "dense"):
+            r = solve_paper(BUILTIN[name], PaperOptions(), guess=g)
+            c = solve(BUILTIN[name], guess="dilute")
+            hh = r.history["holdup"]
+            lines.append(f"| {name} | {g} | {r.status} | {r.iterations} | {r.wall_time_s:.2f} | {f(hh[-1])} "
+                         f"(drift {f(abs(hh[-1] - r.holdup_target) / r.holdup_target, 2)}) | {f(r.residual, 2)} | "
+                         + " | ".join(f"{f(getattr(r, k), 6)} ({f(getattr(c, k), 6)})" for k in
+                                      ("slip_velocity", "surface_velocity", "flow_rate", "wall_nu", "wall_w")) + " |")
+            data.setdefault("B", []).append(dict(scene=name, guess=g, status=r.status, iterations=r.iterations,
+                                                 summary=r.summary()))
+    lines += ["", "Collocation column: the dilute steady state (`solve(scene, guess='dilute')`). "
+              "Starting from the 'dense' analytic guess the scheme also ends on the dilute state, "
+              "or fails (see C).", ""]
+
+
+def section_c(lines, data):
+    lines += ["## C. Dense steady states as start (holdup fixed, n = 150)", "",
+              "Started from the collocation solution itself. 'rule met' is the first iteration at which "
+              "the paper's stopping rule (relative change < 1e-4) holds; the run is then continued "
+              "(tol = 0) for up to 800 iterations.", "",
+              "| scene | Theta | rule met at k | residual then | residual k = 50, 100, 200 | slip at start, rule, end "
+              "| holdup on grid at end | end | growth of residual per iteration | mu = 1 + (g-1)/Theta |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for name, g in (("fig9", None), ("fig10", "dense")):
+        c = solve(BUILTIN[name], guess=g)
+        for th in (0.7, 0.3, 0.1):
+            r = solve_paper(BUILTIN[name], PaperOptions(theta_w=th, theta_v=th, tol=0.0 + 1e-300, max_iter=800),
+                            guess=c)
+            ch, res, hold, sl = (r.history[k] for k in ("change", "residual", "holdup", "slip"))
+            met = np.nonzero(ch < 1e-4)[0]
+            k_met = int(met[0]) + 1 if met.size else None
+            # growth rate of the residual over the phase where it is between 1e-4 and 1e-1
+            sel = np.nonzero((res > 2e-4) & (res < 1e-1))[0]
+            if sel.size > 3:
+                gfac = math.exp(np.polyfit(sel, np.log(res[sel]), 1)[0])
+                mu = 1 + (gfac - 1) / th
+            else:
+                gfac = mu = math.nan
+            pick = ", ".join(f(res[i], 2) if i < res.size else "-" for i in (49, 99, 199))
+            lines.append(f"| {name} | {th:g} | {k_met} | {f(res[k_met - 1], 2) if k_met else '-'} | {pick} | "
+                         f"{f(c.slip_velocity)}, {f(sl[k_met - 1]) if k_met else '-'}, {f(sl[-1])} | {f(hold[-1], 3)} | "
+                         f"{r.status} (k = {r.iterations}) | {f(gfac)} | {f(mu)} |")
+            data.setdefault("C", []).append(dict(scene=name, theta=th, rule_met=k_met, status=r.status,
+                                                 residual=res.tolist(), holdup=hold.tolist(), slip=sl.tolist()))
+    lines.append("")
+
+
+def section_d(lines, data):
+    lines += ["## D. Printed forms, one at a time (fig10, dilute state, holdup fixed, n = 150)", "",
+              "| printed | what | status | iterations | slip | surface u | flow | wall nu | wall w |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for key in [None] + [k for k in PRINTABLE if k != "51"]:
+        pr = frozenset() if key is None else frozenset({key})
+        r = solve_paper(BUILTIN["fig10"], PaperOptions(printed=pr), guess="dilute")
+        lines.append(f"| {key or '(none: derived)'} | {PRINTABLE.get(key, 'derived forms')} | {r.status} | {r.iterations} | "
+                     + " | ".join(f(getattr(r, k), 5) for k in ("slip_velocity", "surface_velocity", "flow_rate",
+                                                                  "wall_nu", "wall_w")) + " |")
+        data.setdefault("D", []).append(dict(printed=key, status=r.status, summary=r.summary()))
+    lines.append("")
+
+
+FINDINGS = """## Findings
+
+(written from the tables above; see the closing note of issue 5)
+"""
+
+
+def main():
+    warnings.simplefilter("ignore", RuntimeWarning)
+    lines = ["# What the §5 iterative scheme converges to", "",
+             "Generated by `validation/paper_scheme_report.py` (bvp_chute.paper_scheme). "
+             "Findings are summarised at the end.", ""]
+    data = {}
+    section_a(lines, data)
+    section_b(lines, data)
+    section_c(lines, data)
+    section_d(lines, data)
+    d = ROOT / "validation" / "results"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "paper_scheme_report.json").write_text(json.dumps(data, default=str))
+    text = "\n".join(lines) + "\n"
+    text += "\n" + FINDINGS
+    (d / "paper_scheme_report.md").write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
