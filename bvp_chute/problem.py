@@ -64,11 +64,6 @@ class Problem:
         _, _, c = self.coefficients(phi)
         return np.sqrt(N / c["G"])
 
-    def local(self, phi, w, q):
-        """(nu_eta, w_eta, u_eta, q_eta, psi_eta, production, dissipation) at the states."""
-        nu, z = nu_z_from_phi(phi)
-        return self.mod.local_rates(nu, z, w, q, self.p)
-
     def phi_for_G(self, G_target, lo=-45.0, hi=45.0, iters=80):
         """phi with nu F0(nu) = G_target (G is increasing in nu), vectorised bisection."""
         G_target = np.asarray(G_target, dtype=float)
@@ -91,9 +86,4 @@ class Problem:
         return self.p[1]
 
 
-def nu_max_gap(phi):
-    """The smallest packing gap z = 1 - nu/nu_m over a profile."""
-    return float(np.min(nu_z_from_phi(phi)[1]))
-
-
-__all__ = ["Problem", "PARAM_NAMES", "NU_M", "nu_max_gap"]
+__all__ = ["Problem", "PARAM_NAMES", "NU_M"]

@@ -208,7 +208,7 @@ def fields(P: Problem, st: dict) -> dict:
     nu, z, c = P.coefficients(st["phi"])
     N = st["N"]
     w = np.sqrt(N / c["G"])
-    rates = P.mod.local_rates(nu, z, w, st["q"], P.p)
+    rates = P.mod.local_rates(nu, z, w, st["q"], P.p)   # (29), (31)-(33) via (52)
     return dict(eta=st["eta"], u=st["u"], nu=nu, w=w, N=N, S=P.tan_a * N, K=st["q"] * N,
                 production=rates[5], dissipation=rates[6])
 

@@ -103,7 +103,7 @@ def _array_function(name, args, doc, unpack, exprs, radial_distribution, shape_o
     flat = list(exprs) if not jac else [exprs[i, j] for i in range(4) for j in range(4)]
     needed = _needed(flat)
     lines = [f"def {name}({args}):", f'    """{doc}"""']
-    lines += unpack
+    lines += [ln for ln in unpack if ln.split(" = ")[0].strip() in needed | {"phi"}]
     lines += _param_lines(needed)
     lines += ["    nu = NU_M * expit(phi)", "    z = expit(-phi)"]
     lines += _chi_lines(radial_distribution, needed)

@@ -3,7 +3,7 @@
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'index'.
 Index of the generated variants and the names they share.
 """
-# INPUT_HASH: 3e4ad707e3fd1910d3690b9b13d6928cab34b34d608161e3f48e24f03a70bb04
+# INPUT_HASH: 21eff962425a62eb6f26f6682459ed0baa8a10a389221ee6a3f42ff9dd647022
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'carnahan_starling'.
 """
-# INPUT_HASH: 205e1d46675e27651d1f6c7eb6a30ea7ce9da4a72ea8186ebfdf7b04fbfbde35
+# INPUT_HASH: 8df1a003e4f15d765c533a1647b7199591e88da6f539bae2046a04af0c204298
 
 import numpy
 from scipy.special import expit
@@ -79,8 +79,6 @@ def local_rates(nu, z, w, q, p):
 
 def rhs_overburden(x, y, p):
     """d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -124,8 +122,6 @@ def rhs_overburden(x, y, p):
 
 def jac_overburden(x, y, p):
     """Jacobian d rhs_overburden/d y, shape (4, 4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -306,7 +302,6 @@ def bc_jac_overburden(ya, yb, p):
 def rhs_height(eta, y, p):
     """d/deta of the height states (psi, u, phi, q); y is (4, m), returns (4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -344,7 +339,6 @@ def rhs_height(eta, y, p):
 def jac_height(eta, y, p):
     """Jacobian d rhs_height/d y, shape (4, 4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]

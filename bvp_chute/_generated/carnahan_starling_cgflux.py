@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'carnahan_starling_cgflux'.
 """
-# INPUT_HASH: 53d3818dd9b5b8c63e9221dadc55a8e86004f047bb4a6a25952061f156c33e06
+# INPUT_HASH: 24f999e401cc1db2f2880d92f29e27842e748163e37c756443d277ee9f556622
 
 import numpy
 from scipy.special import expit
@@ -82,8 +82,6 @@ def local_rates(nu, z, w, q, p):
 
 def rhs_overburden(x, y, p):
     """d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -128,8 +126,6 @@ def rhs_overburden(x, y, p):
 
 def jac_overburden(x, y, p):
     """Jacobian d rhs_overburden/d y, shape (4, 4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -322,7 +318,6 @@ def bc_jac_overburden(ya, yb, p):
 def rhs_height(eta, y, p):
     """d/deta of the height states (psi, u, phi, q); y is (4, m), returns (4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -360,7 +355,6 @@ def rhs_height(eta, y, p):
 def jac_height(eta, y, p):
     """Jacobian d rhs_height/d y, shape (4, 4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]

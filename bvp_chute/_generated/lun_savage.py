@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'lun_savage'.
 """
-# INPUT_HASH: 5bc97a72862a66b948e33a4e29819e72def18c94e9b2ff94d2dcbd90ff66ff0a
+# INPUT_HASH: 822a97bccf842c2391940e58fd0494c6664cbc9057a910a09c6f678efcc7ab06
 
 import numpy
 from scipy.special import expit
@@ -75,8 +75,6 @@ def local_rates(nu, z, w, q, p):
 
 def rhs_overburden(x, y, p):
     """d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -118,8 +116,6 @@ def rhs_overburden(x, y, p):
 
 def jac_overburden(x, y, p):
     """Jacobian d rhs_overburden/d y, shape (4, 4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -295,7 +291,6 @@ def bc_jac_overburden(ya, yb, p):
 def rhs_height(eta, y, p):
     """d/deta of the height states (psi, u, phi, q); y is (4, m), returns (4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -331,7 +326,6 @@ def rhs_height(eta, y, p):
 def jac_height(eta, y, p):
     """Jacobian d rhs_height/d y, shape (4, 4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]

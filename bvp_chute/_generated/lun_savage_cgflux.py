@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'lun_savage_cgflux'.
 """
-# INPUT_HASH: 9a886f8158dd6748817862497085358c52ee7970c1ff6b4626bba7377a4454a3
+# INPUT_HASH: 44f41bb6909208ca30e64684a6593e3a406ddd84ddbe033ce0e2bf10ca7f56b0
 
 import numpy
 from scipy.special import expit
@@ -78,8 +78,6 @@ def local_rates(nu, z, w, q, p):
 
 def rhs_overburden(x, y, p):
     """d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -122,8 +120,6 @@ def rhs_overburden(x, y, p):
 
 def jac_overburden(x, y, p):
     """Jacobian d rhs_overburden/d y, shape (4, 4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -311,7 +307,6 @@ def bc_jac_overburden(ya, yb, p):
 def rhs_height(eta, y, p):
     """d/deta of the height states (psi, u, phi, q); y is (4, m), returns (4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -347,7 +342,6 @@ def rhs_height(eta, y, p):
 def jac_height(eta, y, p):
     """Jacobian d rhs_height/d y, shape (4, 4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'ma_ahmadi_cgflux'.
 """
-# INPUT_HASH: 331ab11850d6b7070e9157b68a5e73902575ffc4da76b67e713869cd4c43e34a
+# INPUT_HASH: 76e0468e9dbf1fb7abb895c3f43a475f243857bd2d5b0e5aa4172be4eae87ea1
 
 import numpy
 from scipy.special import expit
@@ -88,8 +88,6 @@ def local_rates(nu, z, w, q, p):
 
 def rhs_overburden(x, y, p):
     """d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -137,8 +135,6 @@ def rhs_overburden(x, y, p):
 
 def jac_overburden(x, y, p):
     """Jacobian d rhs_overburden/d y, shape (4, 4, m)."""
-    eta = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -345,7 +341,6 @@ def bc_jac_overburden(ya, yb, p):
 def rhs_height(eta, y, p):
     """d/deta of the height states (psi, u, phi, q); y is (4, m), returns (4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]
@@ -386,7 +381,6 @@ def rhs_height(eta, y, p):
 def jac_height(eta, y, p):
     """Jacobian d rhs_height/d y, shape (4, 4, m)."""
     psi = y[0]
-    u = y[1]
     phi = y[2]
     q = y[3]
     tan_a = p[0]

@@ -2,7 +2,7 @@
 
 Source: symbolic/{constitutive.py, wall.py, system.py, codegen.py}, variant 'wall'.
 """
-# INPUT_HASH: c2b47e8d00db7df5d1b56352f02c06932bf0ac86f92721ef55ca593cb73525c1
+# INPUT_HASH: 9f8d3db6486d52b1d500d94cb97755c8c7bab1c4111ba7da62e2c366476c3f51
 
 import numpy
 
