@@ -23,6 +23,8 @@ import warnings
 from dataclasses import asdict, replace
 from pathlib import Path
 
+import numpy as np
+
 from . import scenes
 from .guess import GUESSES
 from .scene import CONTINUABLE
@@ -72,6 +74,12 @@ def _parser():
                    help="A:B:N (N values from A to B, ends included) or v1,v2,...")
     w.add_argument("--out", default="out", help="output folder (default ./out)")
     _solver_flags(w)
+    x = sub.add_parser("crosscheck", help="run the paper's iterative scheme (§5) and collocation on a "
+                       "scene and compare them")
+    x.add_argument("scene")
+    x.add_argument("--out", default="out", help="output folder (default ./out)")
+    x.add_argument("--guess", choices=("dilute", "dense"), default="dilute",
+                   help="the §5 scheme's initial guess (default dilute)")
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
     r = sub.add_parser("report", help="write the symbolic derivation report (needs sympy)")
@@ -154,11 +162,47 @@ def _cmd_solve(args) -> int:
     sf = _checked(load, args.scene)
     opt = _options(sf, args)
     out = _out_dir(args.out)
+    if sf.method == "paper":
+        return _crosscheck(sf, opt, out, "dilute" if args.guess is None else args.guess)
     from .output import write_solution
     sol = solve(sf.scene, opt, guess=args.guess)
     paths = write_solution(sol, out, extra=_extra(sf, opt))
     _print_solution(sol, paths)
     return 0 if sol.success else 1
+
+
+def _cmd_crosscheck(args) -> int:
+    sf = _checked(load, args.scene)
+    return _crosscheck(sf, sf.solver, _out_dir(args.out), args.guess)
+
+
+def _crosscheck(sf, opt, out, guess) -> int:
+    """Both solvers on one scene; exit 0 when both converge to the same regime."""
+    from .crosscheck import crosscheck
+    if guess not in ("dilute", "dense"):
+        raise _Usage(f"--guess = {guess!r} is not valid for the §5 scheme; allowed: 'dilute', 'dense'")
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)   # a diverging §5 run overflows on its way out
+            res = crosscheck(sf.scene, out_dir=out, solver_options=opt, guess=guess)
+    except ValueError as e:
+        print(f"{sf.scene.name}: no comparison ({_one_line(e)})")
+        return 1
+    p, c = res["paper"], res["collocation"]
+    print(f"{sf.scene.name}: paper scheme {p['status']} in {res['paper_iterations']} iterations "
+          f"({res['paper_time_s']:.2f} s); collocation {c['status']} ({c.get('regime')}, "
+          f"{res['collocation_nodes']} nodes, {res['collocation_time_s']:.2f} s)")
+    cmp_ = res.get("comparison")
+    if cmp_:
+        for k, v in cmp_["scalars"].items():
+            print(f"  {k}: paper {v['paper']:.6g}, collocation {v['collocation']:.6g}, "
+                  f"relative difference {v['rel']:.2e}")
+        for k, v in cmp_.get("profiles", {}).items():
+            print(f"  max |{k}_paper - {k}_collocation| = {v['max_abs']:.3g} ({v['max_rel']:.2e} of max |{k}|)")
+    else:
+        print(f"  not compared: {p.get('message', '')}")
+    print(f"  wrote {out / 'crosscheck.json'}" + (f", {res['plot']}" if "plot" in res else ""))
+    return 0 if res["agree"] else 1
 
 
 def _cmd_check(args) -> int:
@@ -315,7 +359,7 @@ def _cmd_sweep(args) -> int:
 
 
 _COMMANDS = {"solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
-             "report": _cmd_report}
+             "report": _cmd_report, "crosscheck": _cmd_crosscheck}
 
 
 def _one_line(e) -> str:

@@ -10,16 +10,22 @@ profile), and the collocation solver is then asked for the steady state of the s
 regime (dense or dilute) so that the two describe the same state; the collocation
 solver's default answer is reported as well, since a scene can have both states.
 
-Agreement to expect: the §5 scheme is second order in 1/n (validation/
-paper_scheme_grid_refinement.py measures it); at n = 150 its error is ~1e-3 relative in
-the slip, surface velocity and flow rate on figures 9 and 10 (dilute states), the
-collocation error (tol 1e-8) is negligible against that.
+A scene given by its height (not its holdup) is first solved by collocation, and the §5
+scheme then gets that solution's holdup.
+
+Agreement to expect: the §5 scheme is second order in 1/n (observed order 2.00,
+validation/results/paper_scheme_grid_refinement.md); at n = 150 its discretisation error
+is 0.6e-4..3.6e-4 relative in slip, surface velocity, flow rate and wall w on figures 9
+and 10 (dilute states), plus an iteration error of order 1e-4 from the paper's stopping
+rule; the collocation error (tol 1e-8) is negligible against that.  Differences above
+1e-3 at n = 150 mean the two methods do not solve the same problem.
 """
 from __future__ import annotations
 
 import json
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -68,7 +74,7 @@ def crosscheck(scene: Scene, out_dir=None, paper_options: PaperOptions | None = 
     Parameters
     ----------
     scene : Scene
-        Must give a holdup.
+        With a holdup, or with a height (then the collocation solution's holdup is used).
     out_dir : path, optional
         If given, writes ``crosscheck.json`` (this dict) and ``crosscheck.png`` (u, nu, w
         of both methods on one figure) there.
@@ -86,19 +92,25 @@ def crosscheck(scene: Scene, out_dir=None, paper_options: PaperOptions | None = 
         iteration counts and times, and ``agree`` (both succeeded and the same regime).
         The live objects are under the keys ``_paper`` and ``_collocation`` (not written).
     """
-    t = time.perf_counter()
-    paper = solve_paper(scene, paper_options, guess=guess)
-    t_paper = time.perf_counter() - t
     opt = solver_options or SolverOptions()
     t = time.perf_counter()
     default = solve(scene, opt)
     t_default = time.perf_counter() - t
+    scene_p = scene
+    if scene.holdup is None:
+        if not default.success:
+            raise ValueError(f"scene {scene.name!r} gives a height and the collocation solve failed "
+                             f"({default.status}): no holdup for the §5 scheme")
+        scene_p = replace(scene, holdup=float(default.holdup), height=None)
+    t = time.perf_counter()
+    paper = solve_paper(scene_p, paper_options, guess=guess)
+    t_paper = time.perf_counter() - t
     sol, t_sol = default, t_default
     if paper.success:
         want = _regime(float(np.max(paper.nu)))
         if not (default.success and default.regime == want):
             t = time.perf_counter()
-            alt = solve(scene, opt, guess=want)
+            alt = solve(scene_p, opt, guess=want)
             t_alt = time.perf_counter() - t
             if alt.success and alt.regime == want:
                 sol, t_sol = alt, t_alt

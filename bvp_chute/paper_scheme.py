@@ -34,6 +34,13 @@ nu_n is then not forced to 0, and H is chosen (``height=None``) so large that th
 normal stress left at the top, N_n/N0, is below ``tail_tol``, i.e. the free-surface
 conditions (40), (41) hold to that accuracy and the holdup above H is below tail_tol m.
 
+What it converges to (validation/results/paper_scheme_report.md): with the holdup fixed,
+to the dilute steady states of figures 9 and 10, within 0.5e-4..2.7e-4 of collocation at
+n = 150; the dense steady states are unstable fixed points of this iteration (multiplier
+1.2-1.6, real, so no under-relaxation helps): started on them it runs away (w grows, the
+material leaves [0, H]), and at small Theta the 1e-4 stopping rule can fire while it
+diverges, so check ``PaperResult.residual`` and the history, not only the status.
+
 Discretisation order: every piece is second order in the local spacing (central
 differences on the smooth map (53), trapezoid rule, one-sided wall and surface rows whose
 spacing h_1 = h_{n-1} = O(n^-2)), so the error of the scheme is O(n^-2).
@@ -42,7 +49,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -67,7 +74,7 @@ NOT_RUNNABLE = {
     "59F5": "(59) names F5; there is no F5, F3 is used",
 }
 CLOSURES = ("holdup", "surface")
-STATUSES = ("converged", "collapsed", "not_converged", "failed")
+STATUSES = ("converged", "collapsed", "runaway", "not_converged", "failed")
 EXPECTED_ORDER = 2.0
 
 
@@ -135,13 +142,17 @@ class PaperResult:
     Attributes
     ----------
     status : str
-        "converged" (stopping rule met with a flowing state), "collapsed" (holdup fell
-        below 1e-6 of the scene's: the trivial state), "not_converged" (max_iter reached)
+        "converged" (stopping rule met with a flowing state), "collapsed" (closure
+        "surface": the holdup fell below 1e-6 of the scene's, the trivial state nu = 0),
+        "runaway" (closure "holdup": w grew without bound and the material left [0, H],
+        holdup on the grid below 1e-6 m), "not_converged" (max_iter reached)
         or "failed" (the iteration left the valid range; see ``message``).
     eta, u, nu, w, N : ndarray
         Profiles at the grid nodes, wall first.
     history : dict of ndarray
-        Per iteration: holdup (trapezoid of nu), residual (largest scaled residual of the
+        Per iteration: holdup (trapezoid of nu over [0, H]), tail_mass (N_n/cos(alpha), the
+        material the normal stress at the top still carries: holdup + tail_mass = m in
+        the holdup closure), residual (largest scaled residual of the
         discrete equations (55)-(62) at the new iterate), change (largest relative change,
         the quantity of the stopping rule), slip.
     """
@@ -358,6 +369,9 @@ def _solve_nu_marching(M: _Model, eta, w, N0):
 
         def g(x):
             return float(M.coef(np.array([x]))["G"][0]) * w2 + extra * x - R
+        g_hi = g(cap)
+        if not (math.isfinite(R) and math.isfinite(w2) and g_hi > 0):
+            return nu, False, f"(62) has no root at node {j + 1} (w = {w[j]:.3g}, N = {R:.3g})"
         nu[j] = brentq(g, 0.0, cap, xtol=1e-300, rtol=1e-15, maxiter=200)
         R = R - extra * nu[j]          # N_j = R - extra nu_j = G_j w_j^2
     return nu, True, "(62) solved node by node (bracketed)"
@@ -418,7 +432,7 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
     """Steps (ii)-(vi) until the stopping rule; returns (state, status, message, k, history)."""
     nu, w, u, u_w = state
     pr = opt.printed
-    hist = {"holdup": [], "residual": [], "change": [], "slip": []}
+    hist = {"holdup": [], "tail_mass": [], "residual": [], "change": [], "slip": []}
     status, msg = "not_converged", f"stopping rule not met in {opt.max_iter} iterations"
     k = 0
     for k in range(1, opt.max_iter + 1):
@@ -455,12 +469,17 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
         nu, w, u, u_w = nu_new, w_new, u_new, uw_new
         hold = float(np.sum(0.5 * np.diff(eta) * (nu[:-1] + nu[1:])))
         hist["holdup"].append(hold)
+        hist["tail_mass"].append(float(M.coef(nu[-1:])["G"][0] * w[-1] ** 2) / M.P.cos_a)
         hist["change"].append(change)
         hist["slip"].append(u_w)
         hist["residual"].append(_residual(M, eta, nu, w, u, u_w, N0, opt.closure, pr))
         if hold < 1e-6 * m:
-            status, msg = "collapsed", (f"iteration {k}: holdup {hold:.3g} < 1e-6 of {m:g}: nu -> 0, "
-                                        "the trivial state")
+            if opt.closure == "surface":
+                status, msg = "collapsed", (f"iteration {k}: holdup {hold:.3g} < 1e-6 m (m = {m:g}): nu -> 0, "
+                                            "the trivial state")
+            else:
+                status, msg = "runaway", (f"iteration {k}: holdup on [0, H] {hold:.3g} < 1e-6 m (m = {m:g}): w grew "
+                                          f"to {np.max(w):.3g} and the material left the grid (N_n ~ N0)")
             break
         if change < opt.tol:
             status, msg = "converged", f"stopping rule (relative change < {opt.tol:g}) met at iteration {k}"
@@ -468,22 +487,29 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
     return (nu, w, u, u_w), status, msg, k, {key: np.array(v) for key, v in hist.items()}
 
 
-def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dense") -> PaperResult:
+def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute") -> PaperResult:
     """Solve ``scene`` with the iterative scheme of §5 (see the module docstring).
 
     Parameters
     ----------
     scene : Scene
-        Must give a holdup (a scene given by height is not supported here).
+        Must give a holdup (a scene given by height is not supported here; use
+        ``bvp_chute.crosscheck.crosscheck``, which takes the holdup from collocation).
     options : PaperOptions, optional
-    guess : {"dense", "dilute"}, float, or a profile
-        Initial state: constant w with nu from (62) and a wall nu of 0.45 ("dense"),
-        0.05 ("dilute") or the given float; or any callable eta -> dict(u, nu, w) such as
-        a collocation ``Solution`` (to start on a chosen branch).
+    guess : {"dilute", "dense"}, float, or a profile
+        Initial state: constant w with nu from (62) and a wall nu of 0.05 ("dilute", the
+        default), 0.45 ("dense") or the given float; or any callable eta -> dict(u, nu, w)
+        such as a collocation ``Solution``.  The default is "dilute" because the dense
+        steady states are unstable fixed points of this iteration (multiplier 1.2-1.6 on
+        figures 9 and 10, validation/results/paper_scheme_report.md): from any start it
+        reaches only dilute states, or runs away.
 
     Returns
     -------
     PaperResult
+        Check ``status`` and also ``residual`` (largest scaled residual of the discrete
+        equations): the paper's stopping rule can fire on a diverging iteration when
+        Theta is small (report, section C).
     """
     opt = options or PaperOptions()
     if scene.holdup is None:
@@ -501,7 +527,7 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dense"
     else:
         H = None
     restarts = []
-    hist_all = {"holdup": [], "residual": [], "change": [], "slip": []}
+    hist_all = {"holdup": [], "tail_mass": [], "residual": [], "change": [], "slip": []}
     prev = guess
     total = 0
     if H is None:

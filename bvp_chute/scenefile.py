@@ -47,9 +47,9 @@ from .model import NU_M, ModelOptions
 from .scene import Scene
 from .solver import SolverOptions
 
-#: Solution methods.  "paper" is the iterative scheme of §5, not implemented yet.
-METHODS = ("collocation",)
-PLANNED_METHODS = ("paper",)
+#: Solution methods: collocation (bvp_chute.solve), or "paper": the iterative scheme of §5
+#: run beside collocation as a cross-check (bvp_chute.crosscheck).
+METHODS = ("collocation", "paper")
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ SCHEMA = {
         "wall_friction": _Key("str", "'paper', 'appendix_b'"),
     },
     "solver": {
-        "method": _Key("str", "'collocation'"),
+        "method": _Key("str", "'collocation', 'paper'"),
         "formulation": _Key("str", "'overburden', 'height'"),
         "tol": _Key("number", "1e-14 <= tol <= 0.1"),
         "max_nodes": _Key("int", "an integer >= 100"),
@@ -118,7 +118,8 @@ class SceneFile:
     solver : SolverOptions
         From the ``[solver]`` table; the defaults when there is none.
     method : str
-        Solution method (``"collocation"``).
+        Solution method: ``"collocation"``, or ``"paper"`` (the §5 scheme beside collocation,
+        written as a cross-check).
     source : str
         The file's path, or ``"built-in"``.
     """
@@ -242,10 +243,6 @@ def from_dict(data: dict, source: str = "<dict>", default_name: str = "scene") -
         raise ValueError(f'name = "{name}" is not valid; allowed: a non-empty string')
     solver = dict(t.get("solver", {}))
     method = solver.pop("method", "collocation")
-    if method in PLANNED_METHODS:
-        raise ValueError(f"solver.method = {_show(method)} (the iterative scheme of §5) is not "
-                         f"implemented yet; allowed: "
-                         f"{', '.join(map(repr, METHODS))}")
     if method not in METHODS:
         raise ValueError(f"solver.method = {_show(method)} is not valid; allowed: "
                          f"{', '.join(map(repr, METHODS))}")

@@ -1582,22 +1582,23 @@ def errata_rows(R: dict) -> list[Erratum]:
         f"$F_5$ used: {_tf(r59['uses_F5'])} (undefined). Coefficients ($w_1$, $w_2$, rhs) match the discretised "
         f"derived (50): {', '.join(map(_tf, r59['match_der']))}; the discretised printed (50): "
         f"{', '.join(map(_tf, r59['match_p50']))}.",
-        "Not used: the code integrates the first-order system (§6 of this report), whose wall condition on "
-        "$q$ is the derived (50)."))
+        "Collocation: the wall condition on $q$ is the derived (50). §5 scheme (`bvp_chute.paper_scheme`): "
+        "the derived discretisation; `printed={'59'}` runs the printed sign on $w_2$ (with $F_3$ for $F_5$)."))
     E.append(Erratum(
         "13", "(51), (62)", "$\\nu F_0 w^2 = -\\int_\\eta^{\\hat H}\\nu\\cos\\alpha\\,d\\eta$; (62) "
         "$-\\frac12\\cos\\alpha\\sum\\dots$ with $F$",
         "$\\hat N(\\eta) = +\\int_\\eta^{\\hat H}\\nu\\cos\\alpha\\,d\\eta$; $F = F_0$",
         f"(51): $d/d\\eta$ printed / (27) $= {L(R['51']['ratio'])}$; (62)/exact trapezoid integral $= "
         f"{L(R['62']['ratio'])}$; $F(v_j)$ for $F_0$: {_tf(R['62']['uses_F'])}.",
-        "Overburden formulation: $\\hat N = \\hat N_0 e^{-x}$ is the independent variable; no (51)/(62)."))
+        "Collocation: $\\hat N = \\hat N_0 e^{-x}$ is the independent variable, no (51)/(62). §5 scheme: (62) "
+        "with the + sign and $F_0$; `printed={'51'}` runs the minus sign (closure at the surface only)."))
     r61 = R["61"]
     E.append(Erratum(
         "14", "(61)", "$\\nu_n F_0(\\nu_n)/F_1(\\nu_n)$ (free-surface node $n$)", "wall values, node 1 (as (49))",
         "at $\\nu_n = 0$ the $G_2$ term tends to " + ", ".join(f"`{k}` ${L(xi_form(v))}$" for k, v in r61["lims"].items())
         + ": $G_2$ dropped for `linear`/`sqrt2_up`; for `inverse` a finite $B$-part survives ("
         + ", ".join(f"{lab} {ftxt(v)}" for lab, v in r61["inverse_values"]) + ").",
-        "Slip BC at $x = 0$ with the wall $\\nu$ (derived (49))."))
+        "Slip BC at $x = 0$ with the wall $\\nu$ (derived (49)); §5 scheme: node 1, `printed={'61'}` runs node $n$."))
     r57 = R["57"]
     demo = r57["demo"]
     E.append(Erratum(
@@ -1608,10 +1609,10 @@ def errata_rows(R: dict) -> list[Erratum]:
         f"printed ${L(r57['taylor_pr'][0])} + O(\\Delta)$ -- inconsistent. On grid (53), middle-half error: derived "
         f"{ftxt(demo[0][2], 3)} to {ftxt(demo[-1][2], 3)}, printed {ftxt(demo[0][4], 3)} to {ftxt(demo[-1][4], 3)} "
         f"for n = {demo[0][0]} to {demo[-1][0]}.",
-        "Not used: the code integrates the first-order system (§6), not the iteration (53)-(65)."))
+        "§5 scheme: the flux-form coefficients; `printed={'57'}` runs the printed ones."))
     E.append(Erratum(
         "16a", "(65)", "$\\Theta_v$ (same as (64))", "a separate $\\Theta_{v_x}$",
-        f"subscripts parsed: (64) {R['65']['(64)']}, (65) {R['65']['(65)']}.", "Not used (the code has no relaxation iteration)."))
+        f"subscripts parsed: (64) {R['65']['(64)']}, (65) {R['65']['(65)']}.", "§5 scheme: `PaperOptions.theta_w` for (63), `theta_v` for both (64) and (65), as printed."))
     E.append(Erratum(
         "16b", "§4 text", "'in equation (2), the diffusion of energy due to the concentration gradient is neglected'",
         "the term is in (11)", f"reduced (2) contains $\\nu'$: {_tf(R['33']['mom_has_dnu'])}; (11) contains "

@@ -150,8 +150,8 @@ BAD_IN_PROCESS = {
     "sweep without --param": (None, ["sweep", "fig9", "--values", "20:21:3"], ["--param"]),
     "sweep bad --param": (None, ["sweep", "fig9", "--param", "colour", "--values", "20:21:3"],
                           ["--param", "colour", "alpha_deg"]),
-    "method not implemented": (_edit('"collocation"', '"paper"'), ["check", "bad.toml"],
-                               ["solver.method", '"paper"', "not implemented yet"]),
+    "method unknown": (_edit('"collocation"', '"simplex"'), ["check", "bad.toml"],
+                       ["solver.method", '"simplex"', "'collocation', 'paper'"]),
     "sweep value out of range": (None, ["sweep", "fig9", "--param", "alpha_deg", "--values", "80:100:3"],
                                  ["--values", "alpha_deg = 90.0", "0 < alpha_deg < 90"]),
 }
@@ -233,3 +233,22 @@ def test_scenes_lists_every_figure_and_prints_a_loadable_file(tmp_path):
     (tmp_path / "mine.toml").write_text(p.stdout)
     p = chute("check", "mine.toml", cwd=tmp_path)
     assert p.returncode == 0 and "'fig14_mu0.2'" in p.stdout, p.stderr
+
+
+def test_crosscheck_command_and_method_paper(tmp_path):
+    """`chute crosscheck` and a scene with method = "paper" run both solvers and compare."""
+    scene10 = SCENE.replace("holdup = 2.461", "holdup = 6.216")
+    (tmp_path / "s10.toml").write_text(scene10)
+    p = chute("crosscheck", "s10.toml", "--out", "xc", cwd=tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    d = json.loads((tmp_path / "xc" / "crosscheck.json").read_text())
+    assert d["paper"]["status"] == "converged" and d["agree"]
+    # the §5 scheme at n = 150 agrees with collocation to its grid's accuracy (~1e-4, see
+    # validation/results/paper_scheme_grid_refinement.md)
+    for k, v in d["comparison"]["scalars"].items():
+        assert abs(v["rel"]) < 1e-3, k
+    assert (tmp_path / "xc" / "crosscheck.png").read_bytes()[:4] == b"\x89PNG"
+    (tmp_path / "p10.toml").write_text(scene10.replace('method = "collocation"', 'method = "paper"'))
+    p = chute("solve", "p10.toml", "--out", "ps", cwd=tmp_path)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert json.loads((tmp_path / "ps" / "crosscheck.json").read_text())["agree"]

@@ -139,7 +139,63 @@ def section_d(lines, data):
 
 FINDINGS = """## Findings
 
-(written from the tables above; see the closing note of issue 5)
+1. **(62) with nu_n = 0 has only the trivial solution in practice** (section A).  At the
+   top node (62) reads nu_(n-1) [F0(nu_(n-1)) w_(n-1)^2 - cos(a) h_(n-1)/2] = 0, so a root
+   nu_(n-1) > 0 needs w_(n-1) below 0.11 (fig9) / 0.096 (fig10) at n = 150, and this bound
+   goes to 0 like 1/n (h_(n-1) = O(n^-2)); the converged flows have w_(n-1) = 2.9 / 2.25.
+   So nu_(n-1) = 0, then nu_(n-2) = 0, ... down to the wall: one Newton sweep from the best
+   possible start (the converged flow itself) gives holdup 1e-22 / 1e-14, i.e. nu = 0.
+   With under-relaxation Theta_v the holdup decays geometrically, (1 - Theta_v)^k
+   (2.461 -> 0.738 -> 0.221 -> ... at Theta = 0.7), the relative change stays at
+   Theta/(1 - Theta) (2.33 or 0.43), so the 1e-4 rule never fires; the drift is to "no
+   material" (nu -> 0 with w finite), the discrete analogue of the continuum result
+   (N = 0 at a finite height forces N = 0 everywhere).  With the printed minus sign
+   of (51)/(62) there is no positive root at all and the outcome is the same.  Nor can
+   the scheme settle on the trivial state: with Theta = 1 and the collapse check off,
+   the next w solve (N = 0, pure conduction) gives w < 0 at iteration 2 on both
+   scenes (min w -4e-9 and -0.18), so the run ends "failed", never "converged".
+   Rescaling nu to the holdup after each Newton sweep cannot help: the sweep returns
+   nu = 0, which has no scale.
+
+2. **What must be added: the holdup.**  Closing (62) at the wall, N(0) = m cos(alpha)
+   (i.e. N_j = cos(alpha)[m - trapezoid_0^eta_j nu]) and dropping nu_n = 0 in favour of a
+   domain high enough that N_n/N0 <= 1e-9 (H chosen automatically, 1-2 restarts), the
+   scheme converges on figures 9 and 10 (section B): 42 and 65 iterations, 0.3-0.5 s,
+   holdup kept to 4e-9, residual of the discrete equations 3e-7, and slip, surface
+   velocity, flow rate, wall nu and w within 0.5e-4..2.7e-4 of the collocation solution.
+   The order of accuracy is 2.00 for n = 50..1600 (paper_scheme_grid_refinement.md).
+
+3. **Only the dilute steady states are reachable; the dense ones are unstable fixed
+   points of the §5 iteration** (section C).  Started from collocation's converged dense
+   states of fig9 and fig10, the residual grows by a constant factor g per iteration; the
+   unrelaxed iteration's multiplier mu = 1 + (g - 1)/Theta is 1.35-1.63 (fig9) and
+   1.24-1.40 (fig10), real and > 1, so no under-relaxation Theta in (0, 1] can make them
+   converge (relaxation maps mu to 1 - Theta + Theta mu > 1).  The iteration does not
+   drift toward a static bed but the other way: w grows without bound (to 1e5), nu -> 0
+   and the material is carried above H ("runaway").  **The 1e-4 stopping rule hides
+   this**: for fig9 at Theta = 0.1 it fires at iteration 37 with residual 9.4e-5 and a
+   slip of 0.6232 (collocation 0.6231) while the iteration is already diverging: residual
+   8e-4 at k = 100, 2.5e-2 at k = 200, runaway at k = 443.  A result of the paper's
+   scheme is therefore only trustworthy with the discrete residual checked, not the
+   relative change.  From the dense analytic guess the scheme runs away (fig9) or fails
+   with w < 0 (fig10).
+
+4. **Printed forms** (section D, fig10 dilute): (54) without F0 leaves slip, nu and w
+   unchanged (u does not feed back) but lowers the surface velocity by 13 % and the flow
+   rate by 11 %; (57)/(58) as printed is not conservative and runs away; (59) with
+   + w2/h1 drives w negative (failed); (61) at the surface node changes the slip by
+   -29 % and the flow rate by -10 %.
+
+5. **Built-in scenes** (`bvp_chute.crosscheck.crosscheck` on each of the 40, guess
+   "dilute" then "dense", 40 s per scene; run on 2026-12-13): collocation finds a flowing
+   state for fig9, fig10 (dense and dilute) and 14 scenes with a dense state only
+   (fig11-13 at alpha = 16, 17; fig17 r = 0.9; fig18 all three; fig19 all three).  The
+   §5 scheme (holdup fixed) agrees with collocation on fig9 and fig10 (dilute states,
+   largest scalar difference 2.7e-4 and 1.6e-4) and on none of the 14 dense-only scenes:
+   from the dilute guess it runs away (fig18 s = 0.4: not converged in 3000 iterations),
+   from the dense guess it fails with w < 0 - as finding 3 predicts.  fig4-fig6 were not
+   decided within 40 s (collocation slow there); the other scenes have no flowing state
+   in either method.
 """
 
 
