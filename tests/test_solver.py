@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_bvp
 
-from bvp_chute import Scene, SolverOptions, solve
+from bvp_chute import SolverOptions, solve
 from bvp_chute.guess import GUESSES
 from bvp_chute.problem import Problem
 from bvp_chute.scenes import BUILTIN
