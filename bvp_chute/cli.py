@@ -80,6 +80,15 @@ def _parser():
     x.add_argument("--out", default="out", help="output folder (default ./out)")
     x.add_argument("--guess", choices=("dilute", "dense"), default="dilute",
                    help="the §5 scheme's initial guess (default dilute)")
+    b = sub.add_parser("branch", help="follow the steady branch through a scene in one parameter "
+                       "(pseudo-arclength, through folds)")
+    b.add_argument("scene")
+    b.add_argument("--param", required=True, help=f"one of {', '.join(CONTINUABLE)}")
+    b.add_argument("--range", required=True, help="A:B, the parameter window")
+    b.add_argument("--guess", choices=tuple(GUESSES), default=None,
+                   help="start on the steady state this initial guess reaches")
+    b.add_argument("--max-points", type=int, default=60)
+    b.add_argument("--out", default="out", help="output folder (default ./out)")
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
     r = sub.add_parser("report", help="write the symbolic derivation report (needs sympy)")
@@ -203,6 +212,46 @@ def _crosscheck(sf, opt, out, guess) -> int:
         print(f"  not compared: {p.get('message', '')}")
     print(f"  wrote {out / 'crosscheck.json'}" + (f", {res['plot']}" if "plot" in res else ""))
     return 0 if res["agree"] else 1
+
+
+def _cmd_branch(args) -> int:
+    from .branch import follow_both
+    from .output import plot_branch, write_branch_csv
+    sf = _checked(load, args.scene)
+    if args.param not in CONTINUABLE:
+        raise _Usage(f"--param = {args.param!r} is not valid; allowed: {', '.join(CONTINUABLE)}")
+    try:
+        lo, hi = (float(v) for v in args.range.split(":"))
+    except ValueError:
+        raise _Usage(f"--range = {args.range!r} is not valid; allowed: A:B with numbers A < B") from None
+    if not lo < hi:
+        raise _Usage(f"--range = {args.range!r} is not valid; allowed: A:B with A < B")
+    if sf.scene.holdup is None and args.param != "holdup":
+        raise _Usage(f"scene {sf.scene.name!r} gives a height; branch needs a holdup scene")
+    v0 = float(getattr(sf.scene, args.param))
+    if not lo <= v0 <= hi:
+        raise _Usage(f"--range = {args.range!r} does not contain the scene's {args.param} = {v0:g}")
+    if args.max_points < 3:
+        raise _Usage(f"--max-points = {args.max_points} is not valid; allowed: an integer >= 3")
+    out = _out_dir(args.out)
+    opt = replace(sf.solver, formulation="overburden")
+    start = solve(sf.scene, opt, guess=args.guess)
+    if not start.success:
+        print(f"{sf.scene.name}: no start ({start.status}: {start.message})")
+        return 1
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        br = follow_both(start, args.param, lo, hi, max_points=args.max_points,
+                         options=replace(opt, continuation=False))
+    paths = [write_branch_csv(br, out / "branch.csv"), plot_branch(br, out / "branch.png", title=sf.scene.name)]
+    print(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
+          f"({start.regime} start), {br.wall_time_s:.1f} s; stopped: {br.stop_reason}")
+    for f in br.folds:
+        print(f"  fold at {args.param} = {f['value']:.6g} (accuracy {f['accuracy']:.1e}), "
+              f"flow rate {f['flow_rate']:.6g}, max nu {f['max_nu']:.4g}")
+    for p in paths:
+        print(f"  wrote {p}")
+    return 0
 
 
 def _cmd_check(args) -> int:
@@ -359,7 +408,7 @@ def _cmd_sweep(args) -> int:
 
 
 _COMMANDS = {"solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
-             "report": _cmd_report, "crosscheck": _cmd_crosscheck}
+             "report": _cmd_report, "crosscheck": _cmd_crosscheck, "branch": _cmd_branch}
 
 
 def _one_line(e) -> str:

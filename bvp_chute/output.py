@@ -115,3 +115,35 @@ def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
             w.writerow({k: ("" if isinstance(r.get(k), float) and not math.isfinite(r[k]) else r.get(k, ""))
                         for k in cols})
     return path
+
+
+def write_branch_csv(branch, path: Path) -> Path:
+    """One row per branch point: the parameter, the summary scalars, H(1e-3), mean nu, fold flag."""
+    rows = np.array(branch.table(), dtype=float) if branch.points else np.empty((0, len(branch.header)))
+    np.savetxt(path, rows, delimiter=",", header=",".join(branch.header), comments="", fmt="%.12g")
+    return path
+
+
+def plot_branch(branch, path: Path, title="") -> Path:
+    """Bifurcation diagram: flow rate and max nu against the parameter, folds marked."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    v = [p.value for p in branch.points]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, f, lab in zip(axes, ("flow_rate", "max_nu"), (r"flow rate $\int \nu u\, d\eta$", r"max $\nu$")):
+        ax.plot(v, [getattr(p.solution, f) for p in branch.points], ".-")
+        for fo in branch.folds:
+            ax.axvline(fo["value"], color="r", ls=":", lw=1)
+            ax.plot([fo["value"]], [fo[f]], "rx")
+        ax.set_xlabel(branch.param)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+    if title:
+        folds = ", ".join(f"{fo['value']:.4g}" for fo in branch.folds)
+        fig.suptitle(f"{title}: branch in {branch.param}" + (f", folds at {folds}" if folds else ""), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

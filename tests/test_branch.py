@@ -1,0 +1,74 @@
+"""Pseudo-arclength continuation: through the fold of figure 9's branch in alpha."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from bvp_chute import SolverOptions, solve
+from bvp_chute.branch import follow
+from bvp_chute.continuation import continue_in
+from bvp_chute.scenes import BUILTIN
+
+OPT = SolverOptions(continuation=False)
+
+
+@pytest.fixture(scope="module")
+def starts():
+    return {g: solve(BUILTIN["fig9"], OPT, guess=g) for g in ("dense", "dilute")}
+
+
+@pytest.fixture(scope="module")
+def branches(starts):
+    return {g: follow(s, "alpha_deg", 19.0, 23.0, first_step=-0.1, max_points=18, options=OPT)
+            for g, s in starts.items()}
+
+
+def test_fold_found_from_both_sides(branches):
+    """Down in alpha from the dense and from the dilute state: the same fold, where lambda turns."""
+    fd, fu = branches["dense"].folds, branches["dilute"].folds
+    assert len(fd) == 1 and len(fu) == 1
+    vd, vu = fd[0]["value"], fu[0]["value"]
+    assert abs(vd - vu) <= fd[0]["accuracy"] + fu[0]["accuracy"] + 1e-3
+    # past the fold each branch comes back up in alpha, on the other kind of state
+    for g, br in branches.items():
+        k = fd[0]["index"] if g == "dense" else fu[0]["index"]
+        vals = [p.value for p in br.points]
+        assert np.all(np.diff(vals[: k + 1]) < 0) and np.all(np.diff(vals[k + 1:]) > 0)
+    # the dense side turns into lower-density states, the dilute side into denser ones
+    assert branches["dense"].points[-1].solution.max_nu < branches["dense"].points[0].solution.max_nu
+    assert branches["dilute"].points[-1].solution.max_nu > branches["dilute"].points[0].solution.max_nu
+
+
+@pytest.mark.parametrize("guess", ["dense", "dilute"])
+def test_natural_sweep_ends_at_the_fold(starts, branches, guess):
+    """Natural-parameter continuation (steps halving on failure) cannot pass the fold."""
+    fold = branches["dense"].folds[0]["value"]
+    end, steps = continue_in(starts[guess], "alpha_deg", 19.0, OPT, max_steps=24, first_step=-0.2)
+    reached = end.scene.alpha_deg
+    assert end.success and reached > fold - 2e-3        # never below the fold
+    # and it gets close to it: 24 steps that halve on failure resolve the fold to ~0.1 here
+    assert reached - fold < 0.1
+
+
+def test_branch_points_satisfy_the_balances(branches):
+    for br in branches.values():
+        for p in br.points:
+            s = p.solution
+            assert s.success and abs(s.scene.alpha_deg - p.value) < 1e-12
+            assert max(s.mass_balance_error, s.momentum_balance_error, s.energy_balance_error) < 1e-8
+
+
+def test_chute_branch_writes_csv_and_plot(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bvp_chute", "branch", "fig9", "--param", "alpha_deg",
+                        "--range", "19:23", "--guess", "dense", "--max-points", "30", "--out", "b"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "fold at alpha_deg = 19.29" in p.stdout
+    rows = (tmp_path / "b" / "branch.csv").read_text().splitlines()
+    assert rows[0].split(",")[0] == "alpha_deg" and rows[0].split(",")[-1] == "fold"
+    assert sum(r.endswith(",1") for r in rows[1:]) == 1
+    assert (tmp_path / "b" / "branch.png").read_bytes()[:4] == b"\x89PNG"
+    bad = subprocess.run([sys.executable, "-m", "bvp_chute", "branch", "fig9", "--param", "alpha_deg",
+                          "--range", "21:23"], cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--range" in bad.stderr and "alpha_deg = 20.7" in bad.stderr
