@@ -64,6 +64,9 @@ def _parser():
     s.add_argument("--out", default="out", help="output folder (default ./out)")
     s.add_argument("--guess", choices=tuple(GUESSES), default=None,
                    help="use this initial guess only (picks one of several steady states; no continuation)")
+    s.add_argument("--all", action="store_true",
+                   help="search for every distinct steady state from a family of starts and write each "
+                   "into DIR/state_K/")
     _solver_flags(s)
     c = sub.add_parser("check", help="validate a scene (file or name) without solving")
     c.add_argument("scene")
@@ -173,11 +176,30 @@ def _cmd_solve(args) -> int:
     out = _out_dir(args.out)
     if sf.method == "paper":
         return _crosscheck(sf, opt, out, "dilute" if args.guess is None else args.guess)
+    if args.all:
+        return _solve_all(sf, opt, out)
     from .output import write_solution
     sol = solve(sf.scene, opt, guess=args.guess)
     paths = write_solution(sol, out, extra=_extra(sf, opt))
     _print_solution(sol, paths)
     return 0 if sol.success else 1
+
+
+def _solve_all(sf, opt, out) -> int:
+    from .multiplicity import find_all
+    from .output import write_solution
+    if sf.scene.holdup is None:
+        raise _Usage(f"--all needs a holdup; scene {sf.scene.name!r} gives a height")
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        sols = find_all(sf.scene, opt)
+    print(f"{sf.scene.name}: {len(sols)} distinct flowing steady state(s) found")
+    for k, sol in enumerate(sols, 1):
+        paths = write_solution(sol, out / f"state_{k}", extra={**_extra(sf, opt), "state": k})
+        print(f"  state {k} ({sol.regime}, start {sol.guess}): flow rate {sol.flow_rate:.6g}, slip "
+              f"{sol.slip_velocity:.6g}, max nu {sol.max_nu:.4g}, H(1e-3) {sol.height[1e-3]:.4g}; "
+              f"wrote {paths[0].parent}/")
+    return 0 if sols else 1
 
 
 def _cmd_crosscheck(args) -> int:

@@ -72,3 +72,25 @@ def test_chute_branch_writes_csv_and_plot(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "bvp_chute", "branch", "fig9", "--param", "alpha_deg",
                           "--range", "21:23"], cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "--range" in bad.stderr and "alpha_deg = 20.7" in bad.stderr
+
+
+def test_multiplicity_search_finds_three_states_for_figure_11():
+    """Figure 11's parameters at alpha = 17 deg, holdup 10: three distinct flowing states."""
+    from bvp_chute.multiplicity import find_all
+    sc = BUILTIN["fig11_alpha17"].with_(height=None, holdup=10.0)
+    sols = find_all(sc)
+    assert len(sols) == 3
+    flows = sorted(s.flow_rate for s in sols)
+    assert flows[0] * 2 < flows[1] and flows[1] * 2 < flows[2]      # far apart: not one state twice
+    for s in sols:
+        assert s.success and max(s.mass_balance_error, s.momentum_balance_error, s.energy_balance_error) < 1e-8
+
+
+def test_chute_solve_all_writes_each_state(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", "a"],
+                       cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "2 distinct flowing steady state(s)" in p.stdout
+    for k in (1, 2):
+        d = tmp_path / "a" / f"state_{k}"
+        assert (d / "profile.csv").exists() and (d / "summary.json").exists() and (d / "profile.png").exists()

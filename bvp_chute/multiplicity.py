@@ -1,0 +1,53 @@
+"""Every distinct flowing steady state a family of physically different starts reaches.
+
+The starts span the wall volume fraction nu_c (dilute 0.02 to near packing 0.62) and
+the temperature scale (w0 x 0.3, 1, 3; see :mod:`bvp_chute.guess`).  Converged flowing
+solutions are deduplicated by their summaries: two are the same state when their flow
+rate, slip velocity and maximum nu agree to ``rtol``.  A start that finds nothing is
+not evidence that nothing exists; the list is what was found.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .guess import overburden_guess
+from .problem import Problem
+from .scene import Scene
+from .solution import Solution
+from .solver import SolverOptions, _run, _solution
+
+NU_STARTS = (0.02, 0.05, 0.12, 0.25, 0.4, 0.52, 0.6, 0.63)
+W_FACTORS = (0.3, 1.0, 3.0)
+
+
+def _same(a: Solution, b: Solution, rtol: float) -> bool:
+    return all(abs(getattr(a, f) - getattr(b, f)) <= rtol * max(abs(getattr(a, f)), abs(getattr(b, f)), 1e-12)
+               for f in ("flow_rate", "slip_velocity", "max_nu"))
+
+
+def find_all(scene: Scene, options: SolverOptions | None = None, rtol: float = 1e-5,
+             nu_starts=NU_STARTS, w_factors=W_FACTORS) -> list[Solution]:
+    """Distinct flowing steady states of ``scene`` (holdup given), sorted by max nu.
+
+    Uses the overburden formulation; each solution's ``guess`` names its start as
+    "nu_c=..., w x ...".
+    """
+    if scene.holdup is None:
+        raise ValueError(f"scene {scene.name!r} gives a height; find_all needs a holdup")
+    opt = options or SolverOptions()
+    import dataclasses
+    opt = dataclasses.replace(opt, formulation="overburden", continuation=False)
+    P = Problem.from_scene(scene)
+    found: list[Solution] = []
+    x = np.linspace(0.0, opt.x_top, opt.initial_nodes)
+    for nu_c in nu_starts:
+        for wf in w_factors:
+            with np.errstate(all="ignore"):
+                y = overburden_guess(P, x, nu_c, wf)
+            att = _run(P, x, y, opt)
+            if att.status != "converged":
+                continue
+            sol = _solution(P, att, opt, f"nu_c={nu_c:g}, w x {wf:g}", [], (), 0.0)
+            if not any(_same(sol, s, rtol) for s in found):
+                found.append(sol)
+    return sorted(found, key=lambda s: s.max_nu)
