@@ -95,7 +95,10 @@ def _params(scene, param, value):
 def _step(scene, param, ybar, ydot, lbar, ldot, ds, weights, c_lam, x_mesh, y_guess, l_guess, opt):
     """Solve the augmented system once; returns (res, lambda) or (None, reason)."""
     X = float(x_mesh[-1])
-    P0 = _params(scene, param, l_guess)
+    try:
+        P0 = _params(scene, param, l_guess)
+    except ValueError as e:           # the predictor left the scene's valid range
+        return None, f"the parameter left its valid range ({e})"
     mod = P0.mod
     dl = 1e-6 * max(abs(l_guess), 1.0)
 
@@ -233,7 +236,12 @@ def follow(start: Solution, param: str, lo: float, hi: float, first_step: float 
     br = Branch(param=param)
     br.points.append(BranchPoint(v0, 0.0, start))
     step = first_step if first_step is not None else 0.01 * (hi - lo) * (1 if hi - v0 >= v0 - lo else -1)
-    second = solve(_scene_at(scene, param, v0 + step), opt, guess=start)
+    try:
+        second = solve(_scene_at(scene, param, v0 + step), opt, guess=start)
+    except ValueError as e:
+        br.stop_reason = f"the second point {param} = {v0 + step:g} is not a valid scene ({e})"
+        br.wall_time_s = time.perf_counter() - t0
+        return br
     if not second.success:
         br.stop_reason = f"the second point {param} = {v0 + step:g} did not converge ({second.status})"
         br.wall_time_s = time.perf_counter() - t0
@@ -266,7 +274,7 @@ def follow(start: Solution, param: str, lo: float, hi: float, first_step: float 
         if res is None:
             h *= 0.5
             if h < 1e-4 * ds:
-                br.stop_reason = f"the step fell below 1e-4 of the first ({lam})"
+                br.stop_reason = f"the step fell below 1e-4 of the first; last failure: {lam}"
                 break
             continue
         sol = _as_solution(scene, param, res, lam, opt)

@@ -94,3 +94,11 @@ def test_chute_solve_all_writes_each_state(tmp_path):
     for k in (1, 2):
         d = tmp_path / "a" / f"state_{k}"
         assert (d / "profile.csv").exists() and (d / "summary.json").exists() and (d / "profile.png").exists()
+
+
+def test_branch_stops_cleanly_at_the_edge_of_valid_scenes(starts):
+    """s_hat <= d_hat = 0.5 (sin theta <= 1): the predictor may step outside; no exception."""
+    s10 = solve(BUILTIN["fig10"], OPT, guess="dense")
+    br = follow(s10, "s_hat", 0.2, 0.5, first_step=0.03, max_points=8, options=OPT)
+    assert br.points and all(0.2 <= p.value <= 0.5 for p in br.points)
+    assert br.stop_reason
