@@ -19,3 +19,10 @@ SEED = 19960601
 @pytest.fixture
 def rng():
     return np.random.default_rng(SEED)
+
+
+def readme_scene() -> str:
+    """The scene file shown in README.md (its first ```toml block), so tests check the docs."""
+    text = (ROOT / "README.md").read_text()
+    start = text.index("```toml\n") + len("```toml\n")
+    return text[start:text.index("```", start)]

@@ -20,6 +20,7 @@ import dataclasses
 import pytest
 
 from bvp_chute import ModelOptions
+from conftest import readme_scene
 from bvp_chute.scenes import BUILTIN, FIGURES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,26 +32,7 @@ SUMMARY_KEYS = {"status", "success", "message", "holdup", "alpha_deg", "slip_vel
                 "energy_balance_error", "nodes", "wall_time_s"}
 SURFACE_KEYS = {"0.01", "0.001", "0.0001"}
 
-SCENE = """\
-name = "fig9_file"
-[flow]
-alpha_deg = 20.7
-holdup = 2.461          # or: height = 23.0 and surface_nu = 1e-3
-[particles]
-r = 0.8
-mu = 0.0
-[wall]
-r_w = 0.95
-mu_w = 0.0
-s_hat = 0.414
-d_hat = 0.5
-[model]
-radial_distribution = "ma_ahmadi"
-concentration_gradient_flux = false
-[solver]
-tol = 1e-8
-method = "collocation"
-"""
+SCENE = readme_scene().replace('name = "fig9"', 'name = "fig9_file"', 1)
 
 #: Frictionless spheres on a 60 degree chute: production exceeds dissipation everywhere
 #: (the energy budget in the message says so), so there is no steady flowing state.

@@ -15,28 +15,10 @@ import pytest
 from bvp_chute import ModelOptions, Scene, SolverOptions
 from bvp_chute.scenefile import SceneFile, load, load_scene, loads, to_toml
 from bvp_chute.scenes import BUILTIN, FIGURES, NOTES, builtin
+from conftest import readme_scene
 
 #: The README's scene (figure 9).
-README_SCENE = """\
-name = "fig9"
-[flow]
-alpha_deg = 20.7
-holdup = 2.461          # or: height = 23.0 and surface_nu = 1e-3
-[particles]
-r = 0.8
-mu = 0.0
-[wall]
-r_w = 0.95
-mu_w = 0.0
-s_hat = 0.414
-d_hat = 0.5
-[model]                 # optional; defaults as in the paper
-radial_distribution = "ma_ahmadi"
-concentration_gradient_flux = false
-[solver]                # optional
-tol = 1e-8
-method = "collocation"
-"""
+README_SCENE = readme_scene()
 
 
 def _edit(text: str, old: str, new: str) -> str:
@@ -65,8 +47,8 @@ def test_load_scene_from_file_and_name(tmp_path):
 
 def test_integers_are_numbers_and_solver_table_maps():
     text = _edit(README_SCENE, "alpha_deg = 20.7", "alpha_deg = 21")
-    text = _edit(text, 'method = "collocation"\n',
-                 'method = "collocation"\nformulation = "height"\nguesses = ["dilute", "dense"]\n'
+    text = _edit(text, 'tol = 1e-8\n',
+                 'tol = 1e-8\nformulation = "height"\nguesses = ["dilute", "dense"]\n'
                  "continuation = false\nmax_nodes = 5000\n")
     sf = loads(text)
     assert sf.scene.alpha_deg == 21
