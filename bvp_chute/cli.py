@@ -29,6 +29,7 @@ from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
 from .model import scenes
 from .solve import FORMULATIONS, GUESS_NAMES, SolverOptions, solve
+from .solve.options import ACCURACIES
 from .studies.sweep import SWEEPABLE, scene_at
 
 MAX_SWEEP_VALUES = 1000
@@ -49,11 +50,19 @@ def _reading_flag(p):
                    "the scene file still override it): derived (default), printed, paper_fit")
 
 
+def _jobs_flag(p, what):
+    p.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help=f"worker processes (default 1): {what}")
+
+
 def _solver_flags(p):
     _reading_flag(p)
     p.add_argument("--formulation", choices=FORMULATIONS, default=None,
                    help="overrides [solver] formulation (overburden, the default, or height, a cross-check)")
     p.add_argument("--tol", type=float, default=None, help="overrides [solver] tol")
+    p.add_argument("--accuracy", choices=tuple(ACCURACIES), default=None,
+                   help="a need instead of a tolerance: fast (tol 1e-5), default (1e-8), tight (1e-10); "
+                   "README 'Accuracy and cost' shows what each delivers and costs")
     p.add_argument("--no-continuation", action="store_true",
                    help="do not fall back on continuation in holdup when every start fails (faster failures)")
 
@@ -73,6 +82,7 @@ def _parser():
     s.add_argument("--all", action="store_true",
                    help="search for every distinct steady state from a family of starts and write each "
                    "into DIR/state_K/")
+    _jobs_flag(s, "with --all, the starts side by side")
     _solver_flags(s)
     c = sub.add_parser("check", help="validate a scene (file or name) without solving")
     c.add_argument("scene", help="a scene file or built-in name")
@@ -83,6 +93,13 @@ def _parser():
     w.add_argument("--values", required=True,
                    help="A:B:N (N values from A to B, ends included) or v1,v2,...")
     w.add_argument("--out", default="out", help="output folder (default ./out)")
+    w.add_argument("--pictures", action="store_true",
+                   help="also write profile.png for every value (off by default: drawing costs more than "
+                   "solving; the overlay profiles.png is always written)")
+    w.add_argument("--past-folds", action="store_true",
+                   help="where the branch ends (a fold), solve the remaining values from cold starts instead "
+                   "of stopping there")
+    _jobs_flag(w, "values in N contiguous chunks, each warm-started along itself")
     _solver_flags(w)
     x = sub.add_parser("crosscheck", help="run the paper's iterative scheme (§5) and collocation on a "
                        "scene and compare them")
@@ -98,7 +115,7 @@ def _parser():
     b.add_argument("--range", required=True, help="A:B, the parameter window")
     b.add_argument("--guess", choices=GUESS_NAMES, default=None,
                    help="start on the steady state this initial guess reaches")
-    b.add_argument("--max-points", type=int, default=60, help="points per direction at most (default 60)")
+    b.add_argument("--max-points", type=int, default=200, help="points per direction at most (default 200)")
     b.add_argument("--out", default="out", help="output folder (default ./out)")
     _reading_flag(b)
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
@@ -123,7 +140,10 @@ def _parser():
 def _options(sf, args) -> SolverOptions:
     """The scene file's solver options with the command-line flags applied."""
     opt = sf.solver
-    flags = {"formulation": args.formulation, "tol": args.tol,
+    if args.accuracy is not None and args.tol is not None:
+        raise _Usage(f"--accuracy = {args.accuracy!r} and --tol = {args.tol!r} are both given; allowed: one of them")
+    tol = ACCURACIES[args.accuracy] if args.accuracy is not None else args.tol
+    flags = {"formulation": args.formulation, "tol": tol,
              "continuation": False if args.no_continuation else None}
     for key, value in flags.items():
         if value is None:
@@ -211,16 +231,18 @@ def _cmd_solve(args) -> int:
         return _crosscheck(sf, opt, _out_dir(args.out), args.guess or "dilute")
     out = _out_dir(args.out)
     if args.all:
-        return _solve_all(sf, opt, out)
+        return _solve_all(sf, opt, out, _jobs(args))
     sol = solve(sf.scene, opt, guess=args.guess)
     paths = write_solution(sol, out, extra=_extra(sf, opt))
     _print_solution(sol, paths)
     return 0 if sol.success else 1
 
 
-def _solve_all(sf, opt, out) -> int:
+def _solve_all(sf, opt, out, jobs=1) -> int:
     from .studies.multiplicity import find_all
-    sols = find_all(sf.scene, opt)
+    from .studies.parallel import executor_for
+    with executor_for(jobs) as ex:
+        sols = find_all(sf.scene, opt, executor=ex)
     flows = [s for s in sols if s.success]
     others = ", ".join(f"{sum(s.verdict == v for s in sols)} {v}" for v in ("plug", "nonphysical")
                        if any(s.verdict == v for s in sols))
@@ -374,6 +396,12 @@ def _parse_values(text: str) -> list[float]:
     return vals
 
 
+def _jobs(args) -> int:
+    if args.jobs < 1:
+        raise _Usage(f"--jobs = {args.jobs!r} is not valid; allowed: an integer >= 1")
+    return args.jobs
+
+
 def _cmd_sweep(args) -> int:
     from .io.plots import plot_profiles
     from .studies.sweep import sweep
@@ -389,17 +417,29 @@ def _cmd_sweep(args) -> int:
         except ValueError as e:
             raise _Usage(f"--values: {e}") from None
     out = _out_dir(args.out)
+    jobs = _jobs(args)
     bar = Progress(len(values), f"sweep {param}")
+    done_v, done_s, done_r = [], [], []
 
     def each(v, sol, reached, seconds):
         write_solution(sol, out / f"{param}_{v:g}", extra={**_extra(sf, opt, scene_at(sf.scene, param, v)),
-                                                            "reached": reached})
+                                                            "reached": reached}, picture=args.pictures)
+        done_v.append(v)
+        done_s.append(sol)
+        done_r.append(reached)
+        write_sweep_csv(param, done_v, done_s, out / "sweep.csv", done_r)      # a partial table survives ^C
         bar.step(f"{param} = {v:g}: {sol.status} ({seconds:.1f} s)")
 
-    sw = sweep(sf.scene, param, values, opt, on_result=each)
+    from .studies.parallel import executor_for
+    with executor_for(jobs) as ex:
+        sw = sweep(sf.scene, param, values, opt, on_result=each,
+                   on_branch_end="cold" if args.past_folds else "stop", executor=ex, chunks=jobs)
     bar.close()
     sols, how = sw.solutions, sw.reached
     paths = [write_sweep_csv(param, values, sols, out / "sweep.csv", how)]
+    if sw.branch_end:
+        print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
+              "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
     if any(s.status == "converged" for s in sols):
         paths.append(plot_profiles(sols, out / "profiles.png", labels=[f"{param} = {v:g}" for v in values],
                                    title=f"{sf.scene.name} [{sf.scene.model.label}]: sweep in {param}"))

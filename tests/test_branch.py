@@ -80,8 +80,10 @@ def test_chute_branch_writes_csv_and_plot(tmp_path):
     assert "fold at alpha_deg = 19.66" in p.stdout and "on a flowing part" in p.stdout
     rows = (tmp_path / "b" / "branch.csv").read_text().splitlines()
     head = rows[0].split(",")
-    assert head[0] == "alpha_deg" and head[-2:] == ["fold", "class"]
-    assert sum(r.split(",")[-2] == "1" for r in rows[1:]) == 1
+    assert head[:2] == ["arclength", "alpha_deg"] and head[-2:] == ["fold", "class"]
+    arc = [float(r.split(",")[0]) for r in rows[1:]]
+    assert arc == sorted(arc)                                   # rows in arclength order
+    assert sum(r.split(",")[-2] == "1" for r in rows[1:]) == 1  # the refined fold point, as a row
     assert {r.split(",")[-1] for r in rows[1:]} <= {"flowing", "plug", "nonphysical"}
     assert (tmp_path / "b" / "branch.png").read_bytes()[:4] == b"\x89PNG"
     bad = subprocess.run([sys.executable, "-m", "bvp_chute", "branch", "fig9", "--param", "alpha_deg",

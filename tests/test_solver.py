@@ -139,7 +139,10 @@ def test_manufactured_solution_order():
 #: What each start reaches for figure 9 under the derived reading (one flowing state exists, the
 #: dilute one; measured, and kept here so that a change of outcome is seen, not absorbed):
 #: the dense starts collapse to the packed bed, the dilute ones converge to the flow.
-FIG9_STARTS = {"intermediate": "static_bed", "dense": "static_bed", "dilute": "converged",
+#: What each start reaches on figure 9 under `derived` (cold starts capped at start_max_nodes =
+#: 5000: the intermediate and dense starts, which used to refine to ~5,200-5,400 nodes before collapsing to the
+#: static bed, now stops at the cap).
+FIG9_STARTS = {"intermediate": "not_converged", "dense": "not_converged", "dilute": "converged",
                "dense_cold": "static_bed", "dilute_hot": "converged"}
 
 
@@ -154,12 +157,13 @@ def test_each_start_reaches_the_flow_or_reports_the_static_bed(kind, fig9):
         assert s.mass_balance_error < BALANCE_TOL
     else:
         assert not s.success and s.eta.size == 0 and math.isnan(s.flow_rate)
-        assert s.last_iterate is not None and "static" in s.message
+        assert s.last_iterate is not None
+        assert ("static" in s.message) if s.status == "static_bed" else ("start_max_nodes" in s.message)
 
 
 def test_status_static_bed():
-    # figure 4's smooth-wall frictional case: the dense start collapses (validation/dense_frictional_cases.py)
-    s = solve(BUILTIN["fig4"], SolverOptions(continuation=False), guess="dense")
+    # figure 4's smooth-wall frictional case: the dense_cold start collapses (validation/dense_frictional_cases.py)
+    s = solve(BUILTIN["fig4"], SolverOptions(continuation=False), guess="dense_cold")
     assert s.status == "static_bed" and not s.success
     assert "static bed" in s.message
     phi = s.last_iterate[1][2]

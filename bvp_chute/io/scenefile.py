@@ -19,7 +19,7 @@ A scene file names one steady chute flow::
     radial_distribution = "ma_ahmadi"
     concentration_gradient_flux = false
     [solver]                      # optional; defaults of SolverOptions
-    tol = 1e-8
+    accuracy = "default"          # or "fast", "tight"; or tol = 1e-8 (not both)
     method = "collocation"
 
 The schema is strict: an unknown key, a value of the wrong type, a missing required key
@@ -49,7 +49,7 @@ from ..model import ModelOptions, Scene
 from ..model.readings import MODEL_FIELDS, SWITCHES
 from ..model.scene import FIELDS as SCENE_FIELDS
 from ..solve.options import FIELDS as SOLVER_FIELDS
-from ..solve.options import SolverOptions
+from ..solve.options import ACCURACIES, SolverOptions
 from ..spec import Choice
 from ..model import scenes
 
@@ -57,6 +57,8 @@ from ..model import scenes
 #: run beside collocation as a cross-check (bvp_chute.studies.crosscheck).
 METHOD = Choice(("collocation", "paper"))
 METHODS = METHOD.values
+#: ``[solver] accuracy``: a need instead of a tolerance (SolverOptions.preset).
+ACCURACY = Choice(tuple(ACCURACIES))
 
 
 @dataclass(frozen=True)
@@ -82,7 +84,8 @@ SCHEMA = {
     "": {"name": _Key("str", "a non-empty string")},
     **{table: {k: _key(k, SCENE_FIELDS[k]) for k in keys} for table, keys in LAYOUT.items()},
     "model": {k: _key(k, spec) for k, spec in {**MODEL_FIELDS, **SWITCHES}.items()},
-    "solver": {"method": _key("method", METHOD), **{k: _key(k, spec) for k, spec in SOLVER_FIELDS.items()}},
+    "solver": {"method": _key("method", METHOD), "accuracy": _key("accuracy", ACCURACY),
+               **{k: _key(k, spec) for k, spec in SOLVER_FIELDS.items()}},
 }
 #: Tables a file must have.
 REQUIRED_TABLES = ("flow", "particles", "wall")
@@ -232,6 +235,13 @@ def from_dict(data: dict, source: str = "<dict>", default_name: str = "scene") -
                          f"{', '.join(map(repr, METHODS))}")
     if "guesses" in solver:
         solver["guesses"] = tuple(solver["guesses"])
+    if "accuracy" in solver:
+        acc = solver.pop("accuracy")
+        ACCURACY.check("solver.accuracy", acc)
+        if "tol" in solver:
+            raise ValueError(f"solver.accuracy = {_show(acc)} and solver.tol = {solver['tol']!r} are both given; "
+                             "allowed: one of them")
+        solver["tol"] = ACCURACIES[acc]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:

@@ -46,10 +46,22 @@ class _StaticBed(Exception):
         self.s, self.y = s, y
 
 
+class _OutOfTime(Exception):
+    """Raised from inside solve_bvp when the attempt's or the solve's time budget is spent."""
+
+    def __init__(self, s, y, which):
+        super().__init__("out of time")
+        self.s, self.y, self.which = s, y, which
+
+
+#: z < STATIC_GAP exactly when phi > PHI_STATIC, since z = e^-phi / (1 + e^-phi): the check
+#: on every rhs call is one comparison per node.
+PHI_STATIC = math.log(1.0 / STATIC_GAP - 1.0)
+
+
 def is_static(phi) -> bool:
     """True when more than half of the nodes are packed to within STATIC_GAP of nu_m."""
-    z = nu_z_from_phi(phi)[1]
-    return bool(np.mean(z < STATIC_GAP) > 0.5)
+    return bool(np.count_nonzero(np.asarray(phi) > PHI_STATIC) * 2 > np.size(phi))
 
 
 def _N(P: Problem, s, y, formulation):
@@ -80,7 +92,7 @@ class Attempt:
 
     Attributes
     ----------
-    status : {"converged", "not_converged", "static_bed"}
+    status : {"converged", "not_converged", "static_bed", "time_budget"}
     message : str
     s, y : ndarray
         Final mesh and states.
@@ -102,8 +114,13 @@ class Attempt:
     seconds: float = math.nan
 
 
-def run(P: Problem, s, y, opt: SolverOptions) -> Attempt:
+def run(P: Problem, s, y, opt: SolverOptions, cold: bool = False, deadline: float | None = None) -> Attempt:
     """One solve_bvp run of ``opt.formulation`` from (s, y); classifies the numerical outcome.
+
+    ``cold`` marks a start from an initial guess: its mesh is capped at
+    ``opt.start_max_nodes`` instead of ``opt.max_nodes``.  The run stops with status
+    "time_budget" after ``opt.attempt_seconds`` or at ``deadline`` (a ``time.perf_counter()``
+    reading: the enclosing solve's budget), whichever comes first.
 
     Floating-point warnings are silenced for the solve_bvp run itself: a Newton iterate far
     from a solution can overflow the model and solve_bvp's own arithmetic on it; the outcome
@@ -112,20 +129,31 @@ def run(P: Problem, s, y, opt: SolverOptions) -> Attempt:
     t0 = time.perf_counter()
     form = opt.formulation
     rhs, jac, bc, bcj = P.functions(form)
+    own = t0 + opt.attempt_seconds
+    stop = own if deadline is None else min(own, deadline)
 
     def fun(x, yy):
         if yy.shape[1] > 1 and is_static(yy[2]):
             raise _StaticBed(x, yy)
+        if time.perf_counter() > stop:
+            raise _OutOfTime(x, yy, "attempt" if stop == own else "solve")
         return rhs(x, yy)
 
     analytic = opt.jacobian == "analytic"
+    max_nodes = min(opt.start_max_nodes, opt.max_nodes) if cold else opt.max_nodes
     try:
         with np.errstate(all="ignore"):
             res = solve_bvp(fun, bc, s, y, fun_jac=jac if analytic else None, bc_jac=bcj if analytic else None,
-                            tol=opt.tol, bc_tol=opt.tol, max_nodes=opt.max_nodes)
+                            tol=opt.tol, bc_tol=opt.tol, max_nodes=max_nodes)
     except _StaticBed as e:
         return Attempt("static_bed", "the iterates collapsed to the static bed (nu -> nu_m, w -> 0 over most "
                        "of the layer)", e.s, e.y, seconds=time.perf_counter() - t0)
+    except _OutOfTime as e:
+        what = (f"the attempt's time budget ({opt.attempt_seconds:g} s, SolverOptions.attempt_seconds)"
+                if e.which == "attempt" else f"the solve's time budget ({opt.time_budget:g} s, "
+                "SolverOptions.time_budget)")
+        return Attempt("time_budget", f"stopped after {time.perf_counter() - t0:.1f} s: {what} was spent",
+                       e.s, e.y, seconds=time.perf_counter() - t0)
     dt = time.perf_counter() - t0
     finite = bool(np.all(np.isfinite(res.y)))
     if res.status == 0 and finite:
@@ -137,6 +165,8 @@ def run(P: Problem, s, y, opt: SolverOptions) -> Attempt:
                            res.x, res.y, res, seconds=dt)
         return Attempt("converged", res.message, res.x, res.y, res, float(np.max(res.rms_residuals)), seconds=dt)
     reason = _REASONS.get(res.status, res.message)
+    if res.status == 1 and max_nodes < opt.max_nodes:
+        reason += f" ({max_nodes}, the cap of a cold start: SolverOptions.start_max_nodes)"
     if not finite:
         reason = "the iterates left the range where the model is defined (non-finite values)"
     return Attempt("not_converged", reason, res.x, res.y, res, seconds=dt)

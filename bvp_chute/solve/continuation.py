@@ -29,23 +29,25 @@ def scene_at(scene: Scene, param: str, value: float) -> Scene:
     return scene.with_(**{param: float(value)})
 
 
-def warm_solve(sol: Solution, scene: Scene, opt: SolverOptions) -> Solution:
-    """One attempt for ``scene`` from the converged profile ``sol`` (a warm start)."""
+def warm_solve(sol: Solution, scene: Scene, opt: SolverOptions, deadline: float | None = None) -> Solution:
+    """One attempt for ``scene`` from the converged profile ``sol`` (a warm start); ``deadline``
+    as in :func:`bvp_chute.solve.attempt.run`."""
     t0 = time.perf_counter()
     P = Problem.from_scene(scene)
     s0, y0 = warm_states(P, sol, opt)
-    att = run(P, s0, y0, opt)
+    att = run(P, s0, y0, opt, deadline=deadline)
     return to_solution(P, att, opt, "warm start", [("warm start", att.status, att.message)], t0=t0)
 
 
 def continue_in(start: Solution, param: str, target: float, opt: SolverOptions, max_steps=None,
-                first_step=None, accept="flowing"):
+                first_step=None, accept="flowing", deadline: float | None = None):
     """Continue the converged ``start`` in ``param`` to ``target``.
 
     ``accept`` is "flowing" (a step counts only if it reaches a flowing state, the default)
     or "converged" (any converged state: plugs and nonphysical states too, so that a height
     target can say what is there).  Returns (solution, steps): the last solution reached and
-    the list of (param, value, status) of every step tried.
+    the list of (param, value, status) of every step tried.  Past ``deadline`` (a
+    ``time.perf_counter()`` reading) no further step is tried.
     """
     if param not in CONTINUABLE:
         raise ValueError(f"param = {param!r} is not valid; allowed: {', '.join(CONTINUABLE)}")
@@ -67,8 +69,10 @@ def continue_in(start: Solution, param: str, target: float, opt: SolverOptions, 
         except ValueError as e:                 # the step left the parameter's valid range
             steps.append((param, nxt, f"invalid: {e}"))
             break
-        sol = warm_solve(cur, sc, opt)
+        sol = warm_solve(cur, sc, opt, deadline)
         steps.append((param, nxt, sol.status if sol.verdict in (None, "flowing") else f"converged ({sol.verdict})"))
+        if sol.status == "time_budget":
+            break
         if sol.success or (accept == "converged" and sol.status == "converged"):
             cur, v = sol, nxt
             step *= GROW

@@ -75,6 +75,11 @@ class Problem:
                    closure=closure_module(scene.model.radial_distribution),
                    system=system_module(scene.model.concentration_gradient_flux))
 
+    def __reduce__(self):
+        """Pickled as its scene and holdup (the generated modules are rebound on unpickling), so that
+        Solutions travel to and from worker processes."""
+        return (Problem.from_scene, (self.scene, self.holdup))
+
     # -- the generated system, bound to this problem -------------------------
     def generated(self, formulation: str):
         """(rhs, jac, bc, bc_jac) of ``formulation`` as generated: each takes (..., p, closure)."""

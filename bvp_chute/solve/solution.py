@@ -188,7 +188,9 @@ class Solution:
     Attributes
     ----------
     status : str
-        "converged", "not_converged", "static_bed" or "continuation_failed".
+        "converged", "not_converged", "static_bed", "continuation_failed" or "time_budget"
+        (``SolverOptions.time_budget`` or ``attempt_seconds`` spent); a sweep also records
+        "not_attempted" for the values past the end of its branch.
     success : bool
         True only for a converged state whose admissibility is "flowing".
     message : str

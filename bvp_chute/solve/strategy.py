@@ -30,7 +30,7 @@ import time
 from dataclasses import replace
 
 from ..model import Scene
-from .attempt import run, start, to_solution, warm_states
+from .attempt import Attempt, run, start, to_solution, warm_states
 from .continuation import continue_in
 from .energy import energy_budget
 from .guess import GUESSES
@@ -54,12 +54,20 @@ def _tally(attempts):
     return ", ".join(f"{k}: {s}" for k, s, _ in attempts)
 
 
-def _starts(P: Problem, opt: SolverOptions, kinds, attempts, t0):
-    """Attempts from each start in ``kinds``: (first flowing Solution or None, first rejected, last failed)."""
+def _out_of_time(deadline) -> bool:
+    return deadline is not None and time.perf_counter() > deadline
+
+
+def _starts(P: Problem, opt: SolverOptions, kinds, attempts, t0, deadline=None):
+    """Attempts from each start in ``kinds`` (cold: ``opt.start_max_nodes``), until a flow or the deadline:
+    (first flowing Solution or None, first rejected, last failed)."""
     last, rejected = None, None
     for kind in kinds:
+        if _out_of_time(deadline):
+            attempts.append((kind, "time_budget", "not tried: the solve's time budget was spent"))
+            break
         s, y = start(P, kind, opt)
-        att = run(P, s, y, opt)
+        att = run(P, s, y, opt, cold=True, deadline=deadline)
         if att.status == "converged":
             sol = to_solution(P, att, opt, kind, t0=t0)
             attempts.append((kind, f"converged ({sol.verdict})", sol.message))
@@ -72,17 +80,19 @@ def _starts(P: Problem, opt: SolverOptions, kinds, attempts, t0):
     return None, rejected, last
 
 
-def _continue_holdup(scene: Scene, opt: SolverOptions, attempts, t0):
+def _continue_holdup(scene: Scene, opt: SolverOptions, attempts, t0, deadline=None):
     """Solve at an easier holdup (a multiple of the target), then continue to the target."""
     direct = replace(opt, continuation=False)
     for factor in EASIER_HOLDUPS:
+        if _out_of_time(deadline):
+            break
         easy = scene.with_(holdup=scene.holdup * factor)
         Pe = Problem.from_scene(easy)
-        s0, _, _ = _starts(Pe, direct, opt.guesses, [], time.perf_counter())
+        s0, _, _ = _starts(Pe, direct, opt.guesses, [], time.perf_counter(), deadline)
         attempts.append((f"holdup x{factor:g}", "converged (flowing)" if s0 else "no flowing state", ""))
         if s0 is None:
             continue
-        sol, steps = continue_in(s0, "holdup", scene.holdup, direct)
+        sol, steps = continue_in(s0, "holdup", scene.holdup, direct, deadline=deadline)
         if sol.success and math.isclose(sol.scene.holdup, scene.holdup, rel_tol=1e-12):
             return replace(sol, scene=scene, guess=f"continuation in holdup from x{factor:g} ({s0.guess})",
                            attempts=tuple(attempts), continuation=tuple(steps),
@@ -98,6 +108,8 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
     scene : Scene
         Must give ``holdup`` or ``height`` (with ``surface_nu``).
     options : SolverOptions, optional
+        Its ``time_budget`` bounds the whole call, ``attempt_seconds`` and
+        ``start_max_nodes`` each attempt (cold starts).
     guess : Solution or str, optional
         A converged solution to warm-start from, or the name of one initial guess to use
         alone (for a height scene: the start of the height target).
@@ -107,7 +119,8 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
     Solution
         ``success`` is True only for a converged state that is a flow (admissibility
         "flowing").  A rejected converged state keeps its profile; a failure has none, and
-        ``last_iterate`` holds the final iterate.
+        ``last_iterate`` holds the final iterate.  Status "time_budget" when the budget ran
+        out before any start reached a converged state.
     """
     opt = options or SolverOptions()
     if not isinstance(scene, Scene):
@@ -116,37 +129,53 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
         raise ValueError(f"guess = {guess!r} is not valid; allowed: {tuple(GUESSES)} or a Solution")
     if isinstance(guess, str) and guess not in GUESSES:
         raise ValueError(f"guess = {guess!r} is not valid; allowed: {tuple(GUESSES)} or a Solution")
+    return _solve(scene, opt, guess, time.perf_counter() + opt.time_budget)
+
+
+def _solve(scene: Scene, opt: SolverOptions, guess, deadline) -> Solution:
     if scene.height is not None:
-        return solve_for_height(scene, opt, guess)
+        return _solve_for_height(scene, opt, guess, deadline)
     t0 = time.perf_counter()
     P = Problem.from_scene(scene)
     attempts = []
     if isinstance(guess, Solution):
         s0, y0 = warm_states(P, guess, opt)
-        att = run(P, s0, y0, opt)
+        att = run(P, s0, y0, opt, deadline=deadline)
         return to_solution(P, att, opt, "warm start", [("warm start", att.status, att.message)], t0=t0)
     kinds = (guess,) if isinstance(guess, str) else opt.guesses
-    sol, rejected, last = _starts(P, opt, kinds, attempts, t0)
+    sol, rejected, last = _starts(P, opt, kinds, attempts, t0, deadline)
     if sol is not None:
         return sol
     if rejected is not None and (isinstance(guess, str) or not opt.continuation):
         return replace(rejected, attempts=tuple(attempts), wall_time_s=time.perf_counter() - t0)
     budget = energy_budget(P).describe()
     if opt.continuation and not isinstance(guess, str):
-        sol = _continue_holdup(scene, opt, attempts, t0)
+        sol = _continue_holdup(scene, opt, attempts, t0, deadline)
         if sol is not None:
             return sol
         if rejected is not None:
             return replace(rejected, attempts=tuple(attempts), wall_time_s=time.perf_counter() - t0,
                            message=f"{rejected.message}; no start and no continuation in holdup reached a "
                            f"flowing state ({_tally(attempts)}); {budget}")
+        if _out_of_time(deadline):
+            return _timed_out(P, last, opt, attempts, t0, budget)
         return to_solution(P, replace(last, status="continuation_failed",
                                       message="no steady flowing solution was found: every initial guess "
                                       f"failed ({_tally(attempts)}) and continuation in holdup from "
                                       f"easier holdups did not reach the target; {budget}"),
                            opt, "none", attempts, t0=t0)
+    if _out_of_time(deadline) and last is not None:
+        return _timed_out(P, last, opt, attempts, t0, budget)
     return to_solution(P, replace(last, message=f"{last.message}; attempts: {_tally(attempts)}; {budget}"),
                        opt, kinds[-1], attempts, t0=t0)
+
+
+def _timed_out(P, last, opt, attempts, t0, budget):
+    last = last or Attempt("time_budget", "", [], [])
+    return to_solution(P, replace(last, status="time_budget",
+                                  message=f"no steady flowing solution was found within the solve's time budget "
+                                  f"of {opt.time_budget:g} s (SolverOptions.time_budget; attempts: "
+                                  f"{_tally(attempts)}); {budget}"), opt, "none", attempts, t0=t0)
 
 
 def solve_for_height(scene: Scene, opt: SolverOptions | None = None, guess=None) -> Solution:
@@ -154,13 +183,18 @@ def solve_for_height(scene: Scene, opt: SolverOptions | None = None, guess=None)
 
     The start holdup is HEIGHT_START_MEAN_NU x height, solved with ``guess`` if given (a
     converged Solution as ``guess`` is instead the start itself, at its own holdup: the
-    target then follows that state's branch); the secant iteration in ln m uses warm starts along the branch of the start (flowing if any
-    start flows, else the converged plug or nonphysical state found).  The state reached
-    at the target height keeps its class: a plug there is returned as a plug (``success``
-    False, profile kept).  A failure carries no flow numbers: the last state reached (at
-    another holdup) is only its ``candidate``.
+    target then follows that state's branch); the secant iteration in ln m uses warm starts
+    along the branch of the start (flowing if any start flows, else the converged plug or
+    nonphysical state found).  The state reached at the target height keeps its class: a
+    plug there is returned as a plug (``success`` False, profile kept).  A failure carries
+    no flow numbers: the last state reached (at another holdup) is only its ``candidate``.
+    The whole target shares one ``time_budget``.
     """
     opt = opt or SolverOptions()
+    return _solve_for_height(scene, opt, guess, time.perf_counter() + opt.time_budget)
+
+
+def _solve_for_height(scene: Scene, opt: SolverOptions, guess, deadline) -> Solution:
     t0 = time.perf_counter()
     H_target = float(scene.height)
     nu_s = float(scene.surface_nu)
@@ -171,6 +205,9 @@ def solve_for_height(scene: Scene, opt: SolverOptions | None = None, guess=None)
         return crossing_height(sol.profiles, nu_s)[1]
 
     def fail(sol, status, message, hist):
+        if _out_of_time(deadline) and status != "time_budget":
+            status, message = "time_budget", f"{message} (the time budget of {opt.time_budget:g} s, " \
+                                             "SolverOptions.time_budget, was spent)"
         return failed_from(sol, status, f"height target: {message}", scene=scene, continuation=tuple(hist),
                            wall_time_s=time.perf_counter() - t0)
 
@@ -178,7 +215,7 @@ def solve_for_height(scene: Scene, opt: SolverOptions | None = None, guess=None)
     if isinstance(guess, Solution) and guess.status == "converged" and math.isfinite(guess.holdup):
         m_start = guess.holdup
     base = scene.with_(height=None, holdup=m_start)
-    sol = solve(base, opt, guess=guess)
+    sol = _solve(base, opt, guess, deadline)
     hist = [("holdup", base.holdup, sol.status)]
     if sol.status != "converged":
         return fail(sol, sol.status, f"the start holdup {base.holdup:g} did not solve ({sol.message})", hist)
@@ -188,7 +225,8 @@ def solve_for_height(scene: Scene, opt: SolverOptions | None = None, guess=None)
     m1 = m0 * H_target / H0             # second point: H is roughly proportional to m
     cur = sol
     for _ in range(HEIGHT_ITERATIONS):
-        nxt, steps = continue_in(cur, "holdup", m1, opt, max_steps=HEIGHT_STEPS, accept="converged")
+        nxt, steps = continue_in(cur, "holdup", m1, opt, max_steps=HEIGHT_STEPS, accept="converged",
+                                 deadline=deadline)
         hist += steps
         if not (nxt.status == "converged" and math.isclose(nxt.holdup, m1, rel_tol=1e-12)):
             return fail(nxt, "continuation_failed", f"continuation in holdup stopped at m = {nxt.holdup:g} "

@@ -54,26 +54,30 @@ class Branch:
     param: str
     points: list = field(default_factory=list)
     folds: list = field(default_factory=list)    # dicts: value, accuracy, index, fields at the fold
+    fold_rows: list = field(default_factory=list)  # BranchPoints of the fold refinements, nearest the turn
     stop_reason: str = ""
     wall_time_s: float = 0.0
 
     def table(self):
-        """Rows (param, fields..., H(1e-2), H(1e-3), mean nu(1e-3), fold, class) for CSV output.
+        """Rows (arclength, param, fields..., H(1e-2), H(1e-3), mean nu(1e-3), fold, class) for CSV output.
 
-        Every converged point is listed with the scalars of its state; ``class`` is its
-        admissibility (flowing, plug, nonphysical): only flowing points are flows.
+        Every converged point is listed with the scalars of its state, in arclength order,
+        the refined fold points among them (``fold`` 1; the branch points themselves 0);
+        ``class`` is its admissibility (flowing, plug, nonphysical): only flowing points are
+        flows.
         """
         rows = []
-        for p in self.points:
+        for p in sorted(self.points + self.fold_rows, key=lambda q: q.s):
             st = p.solution.state
-            rows.append([p.value] + [getattr(st, f) for f in BRANCH_FIELDS]
-                        + [st.height[1e-2], st.height[1e-3], st.mean_nu[1e-3], int(p.fold),
+            rows.append([p.s, p.value] + [getattr(st, f) for f in BRANCH_FIELDS]
+                        + [st.height[1e-2], st.height[1e-3], st.mean_nu[1e-3], int(p in self.fold_rows),
                            p.solution.verdict])
         return rows
 
     @property
     def header(self):
-        return [self.param, *BRANCH_FIELDS, "height_0.01", "height_0.001", "mean_nu_0.001", "fold", "class"]
+        return ["arclength", self.param, *BRANCH_FIELDS, "height_0.01", "height_0.001", "mean_nu_0.001", "fold",
+                "class"]
 
 
 class _Rows:
@@ -216,8 +220,18 @@ def _diff(sa: Solution, sb: Solution, x):
     return sb.profiles.sol(x) - sa.profiles.sol(x)
 
 
+#: Largest change of the parameter in one arclength step, as a share of the window: the
+#: step grows by GROW after each success up to this, so that a branch covers its window.
+MAX_PARAM_STEP = 0.05
+GROW = 1.5
+MAX_POINTS = 200
+#: A branch whose parameter moves less than STALL_SHARE of the window over STALL_POINTS
+#: points (no fold among them) approaches an asymptote: the state runs away there.
+STALL_POINTS, STALL_SHARE = 8, 1e-3
+
+
 def follow(start: Solution, param: str, lo: float, hi: float, first_step: float | None = None,
-           max_points: int = 60, ds_max: float | None = None, options: SolverOptions | None = None,
+           max_points: int = MAX_POINTS, ds_max: float | None = None, options: SolverOptions | None = None,
            fold_refine: bool = True) -> Branch:
     """Follow the branch through ``start`` in ``param`` while lo <= param <= hi.
 
@@ -233,11 +247,17 @@ def follow(start: Solution, param: str, lo: float, hi: float, first_step: float 
         The natural-parameter step that makes the second point (default 1 % of the window,
         signed toward the farther end).
     max_points : int
+    ds_max : float, optional
+        Largest arclength step (default: none; the parameter step is capped instead at
+        MAX_PARAM_STEP of the window).
     options : SolverOptions, optional
 
     Returns
     -------
     Branch
+        Points in arclength order; where the branch would leave the window, the last point
+        is the state at the window's end (a natural-parameter solve there); each fold adds
+        a row, the point of the refinement nearest the turn (``fold`` True).
     """
     if param not in CONTINUABLE:
         raise ValueError(f"param = {param!r} is not valid; allowed: {CONTINUABLE}")
@@ -272,7 +292,8 @@ def follow(start: Solution, param: str, lo: float, hi: float, first_step: float 
     d0 = _diff(start, second, x)
     ds = math.sqrt(float(np.mean(np.sum(w[:, None] * d0**2, axis=0))) + c_lam * step**2)
     br.points.append(BranchPoint(v0 + step, ds, second))
-    ds_max = ds_max or 8 * ds
+    ds_max = ds_max or math.inf
+    dl_max = MAX_PARAM_STEP * (hi - lo)
     h = ds
     while len(br.points) < max_points:
         a, b = br.points[-2], br.points[-1]
@@ -287,6 +308,8 @@ def follow(start: Solution, param: str, lo: float, hi: float, first_step: float 
             return (b.solution.profiles.sol(xx) - a.solution.profiles.sol(xx)) / span
 
         ldot = (b.value - a.value) / span
+        if abs(ldot) * h > dl_max:
+            h = dl_max / abs(ldot)
         guess = yb + h * ydot(xb)
         lg = b.value + h * ldot
         t_step = time.perf_counter()
@@ -302,11 +325,28 @@ def follow(start: Solution, param: str, lo: float, hi: float, first_step: float 
             br.stop_reason = f"the branch reached the static bed at {param} = {lam:.6g}"
             break
         if not lo <= lam <= hi:
-            br.stop_reason = f"the branch left the range at {param} = {lam:.6g}"
+            end = hi if lam > hi else lo
+            last = warm_solve(b.solution, scene_at(scene, param, end), opt)
+            if last.status == "converged":
+                d = _diff(b.solution, last, xb)
+                s_end = b.s + math.sqrt(float(np.mean(np.sum(w[:, None] * d**2, axis=0))) + c_lam * (end - b.value)**2)
+                br.points.append(BranchPoint(end, s_end, last))
+                br.stop_reason = f"the branch reached the end of the range, {param} = {end:g}"
+            else:
+                br.stop_reason = (f"the branch left the range at {param} = {lam:.6g}; the state at {end:g} "
+                                  f"did not converge from the last point ({last.status})")
             break
         br.points.append(BranchPoint(lam, b.s + h, sol))
-        h = min(h * 1.3, ds_max)
+        h = min(h * GROW, ds_max)
         _mark_fold(br, scene, param, opt, w, c_lam, fold_refine)
+        last = br.points[-STALL_POINTS:]
+        if len(last) == STALL_POINTS and not any(q.fold for q in last) and \
+                abs(last[-1].value - last[0].value) < STALL_SHARE * (hi - lo):
+            br.stop_reason = (f"the branch approaches {param} = {lam:.6g} while its state keeps changing (over "
+                              f"the last {STALL_POINTS} points {param} moved {abs(last[-1].value - last[0].value):.2g}, "
+                              f"the flow rate went from {last[0].solution.state.flow_rate:.4g} to "
+                              f"{sol.state.flow_rate:.4g}): the state grows without bound there")
+            break
     else:
         br.stop_reason = f"max_points = {max_points} reached"
     br.wall_time_s = time.perf_counter() - t0
@@ -369,9 +409,13 @@ def _mark_fold(br: Branch, scene, param, opt, w, c_lam, refine):
     sol = p1.solution
     br.folds.append(dict(value=v_star, accuracy=acc, index=len(br.points) - 2, verdict=sol.verdict,
                          **{f: getattr(sol.state, f) for f in BRANCH_FIELDS}))
+    if refine and len(fine) > 1:
+        near = min(fine[1:], key=lambda q: abs(q.value - v_star))
+        if near.solution.status == "converged":
+            br.fold_rows.append(BranchPoint(near.value, near.s, near.solution, fold=True))
 
 
-def follow_both(start: Solution, param: str, lo: float, hi: float, max_points: int = 60,
+def follow_both(start: Solution, param: str, lo: float, hi: float, max_points: int = MAX_POINTS,
                 options: SolverOptions | None = None, step_fraction: float = 0.01) -> Branch:
     """Follow the branch through ``start`` in both directions and join the two halves.
 
@@ -390,6 +434,7 @@ def follow_both(start: Solution, param: str, lo: float, hi: float, max_points: i
         br.folds.append({**f, "index": n_down - f["index"]})
     for f in up.folds:
         br.folds.append({**f, "index": n_down + f["index"]})
+    br.fold_rows = [BranchPoint(p.value, -p.s, p.solution, True) for p in down.fold_rows] + list(up.fold_rows)
     br.stop_reason = f"going down: {down.stop_reason}; going up: {up.stop_reason}"
     br.wall_time_s = down.wall_time_s + up.wall_time_s
     return br
