@@ -117,10 +117,44 @@ class Problem:
         _, _, c = self.coefficients(phi)
         return np.sqrt(N / c["G"])
 
-    def phi_for_G(self, G_target, lo=-45.0, hi=45.0, iters=80):
-        """phi with nu F0(nu) = G_target (G is increasing in nu), vectorised bisection (80 halvings
-        of the phi interval [-45, 45]: below 1e-22, the double-precision floor)."""
+    def phi_for_G(self, G_target, lo=-45.0, hi=45.0):
+        """phi in [lo, hi] with nu F0(nu) = G_target (G increases with nu).
+
+        Newton on ln G(phi) = ln G_target, started from a 91-point table of ln G over
+        [lo, hi] and kept inside the bracket of the table; d ln G/d phi = (dG/dnu / G) nu z
+        since d nu/d phi = nu z.  It converges to round-off in 3-6 iterations; any entry that
+        does not (or a target outside G(lo)..G(hi)) falls back to bisection, 80 halvings of
+        [lo, hi] (below 1e-22, the double-precision floor), which is what this did before.
+        """
         G_target = np.asarray(G_target, dtype=float)
+        grid = np.linspace(lo, hi, 91)
+        _, _, cg = self.coefficients(grid)
+        lg = np.log(cg["G"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lt = np.log(G_target)
+        inside = (lt > lg[0]) & (lt < lg[-1]) & np.isfinite(lt)
+        phi = np.interp(lt, lg, grid)
+        k = np.clip(np.searchsorted(lg, lt), 1, grid.size - 1)
+        a, b = grid[k - 1], grid[k]                       # a bracket of the root
+        done = ~inside
+        for _ in range(12):
+            nu, z, c = self.coefficients(phi)
+            f = np.log(c["G"]) - lt
+            a = np.where(f < 0, phi, a)
+            b = np.where(f > 0, phi, b)
+            step = f / (c["dG_dnu"] / c["G"] * nu * z)
+            new = phi - step
+            new = np.where((new > a) & (new < b), new, 0.5 * (a + b))   # stay in the bracket
+            conv = np.abs(new - phi) <= 4e-16 * np.maximum(1.0, np.abs(phi))
+            phi = np.where(done, phi, new)
+            done |= conv
+            if done.all():
+                break
+        if not done.all():
+            phi = np.where(done, phi, self._bisect_G(G_target, lo, hi))
+        return np.where(inside, phi, self._bisect_G(G_target, lo, hi) if not inside.all() else phi)
+
+    def _bisect_G(self, G_target, lo, hi, iters=80):
         a = np.full(G_target.shape, lo)
         b = np.full(G_target.shape, hi)
         for _ in range(iters):

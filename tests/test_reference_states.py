@@ -1,0 +1,36 @@
+"""Regression: fifteen converged states, dense and dilute, under every reading, are what they were.
+
+``tests/data/reference_states.json`` holds the scalars of every flowing state the multiplicity
+search found (tol 1e-10) for figures 9, 10 (every reading), 11 at alpha = 17 deg (printed,
+holdup 12.75) and figure 10's parameters at holdups 3 and 12, computed by the code before the
+speed work of the work-precision issue (commit dfeeb2e; script in the file's history).  A
+refactor that changes the numerics of the model or the solver moves them; this test says by
+how much.  Each state is re-solved here from the one start that reached it.
+"""
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from bvp_chute import BUILTIN, ModelOptions, SolverOptions
+from bvp_chute.studies.multiplicity import find_all
+
+REF = json.loads((Path(__file__).parent / "data" / "reference_states.json").read_text())
+FIELDS = ("slip", "surface", "flow_rate", "wall_nu", "wall_w", "max_nu", "H2")
+#: collocation at tol 1e-10 reproduces itself far below this; a change of the model moves it far above
+RTOL = 1e-8
+
+
+@pytest.mark.parametrize("ref", REF, ids=[f"{r['scene']}-{r['reading']}-m{r['holdup']:g}-{r['slip']:.3g}" for r in REF])
+def test_reference_state(ref):
+    sc = BUILTIN[ref["scene"]].with_(model=ModelOptions.preset(ref["reading"]), height=None, holdup=ref["holdup"])
+    nu_c, wf = map(float, re.match(r"nu_c=([\d.]+), w x ([\d.]+)", ref["start"]).groups())
+    sols = [s for s in find_all(sc, SolverOptions(tol=1e-10, start_max_nodes=20000), nu_starts=(nu_c,),
+                                w_factors=(wf,)) if s.success]
+    assert len(sols) == 1
+    st = sols[0].state
+    got = dict(slip=st.slip_velocity, surface=st.surface_velocity, flow_rate=st.flow_rate, wall_nu=st.wall_nu,
+               wall_w=st.wall_w, max_nu=st.max_nu, H2=st.height[1e-2])
+    for f in FIELDS:
+        assert got[f] == pytest.approx(ref[f], rel=RTOL), f
