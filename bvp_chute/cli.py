@@ -24,7 +24,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from .io.progress import Progress
-from .io.results import (run_record, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv)
+from .io.results import (run_record, sweep_row, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv,
+                         write_sweep_rows)
 from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
 from .model import scenes
@@ -121,6 +122,16 @@ def _parser():
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
     _reading_flag(sc)
+    bn = sub.add_parser("bench", help="work-precision: error against cost for collocation (analytic and FD "
+                        "Jacobians) and the §5 scheme on the same states; writes workprecision.csv, .png, .md")
+    bn.add_argument("--out", required=True, help="output folder")
+    bn.add_argument("--repeats", type=int, default=5, help="interleaved runs per setting (default 5; the median)")
+    bn.add_argument("--quick", action="store_true", help="one state (figure 9 dilute), 2 repeats: a smoke run")
+    ex = sub.add_parser("extremes", help="robustness grid: figure 9's scene with one factor at a time taken to "
+                        "its extreme, plus corners; writes extremes.csv, .md, .png")
+    ex.add_argument("--out", required=True, help="output folder")
+    ex.add_argument("--quick", action="store_true", help="the combined corners only (7 cells)")
+    _jobs_flag(ex, "cells solved side by side")
     r = sub.add_parser("report", help="write the symbolic derivation report (needs sympy)")
     r.add_argument("--out", required=True, help="output folder")
     rp = sub.add_parser("reproduce", help="verify the paper figure by figure: solve every case under each "
@@ -134,6 +145,7 @@ def _parser():
     rp.add_argument("--cache", default=None,
                     help="folder of solved cases to reuse (default DIR/reproduce/.cache)")
     rp.add_argument("--quiet", action="store_true", help="no progress bar")
+    _jobs_flag(rp, "parameter sets and existence scans solved side by side")
     return ap
 
 
@@ -419,15 +431,13 @@ def _cmd_sweep(args) -> int:
     out = _out_dir(args.out)
     jobs = _jobs(args)
     bar = Progress(len(values), f"sweep {param}")
-    done_v, done_s, done_r = [], [], []
+    done = []
 
     def each(v, sol, reached, seconds):
         write_solution(sol, out / f"{param}_{v:g}", extra={**_extra(sf, opt, scene_at(sf.scene, param, v)),
                                                             "reached": reached}, picture=args.pictures)
-        done_v.append(v)
-        done_s.append(sol)
-        done_r.append(reached)
-        write_sweep_csv(param, done_v, done_s, out / "sweep.csv", done_r)      # a partial table survives ^C
+        done.append(sweep_row(param, v, sol, reached))
+        write_sweep_rows(done, out / "sweep.csv")      # a partial table survives ^C
         bar.step(f"{param} = {v:g}: {sol.status} ({seconds:.1f} s)")
 
     from .studies.parallel import executor_for
@@ -436,7 +446,7 @@ def _cmd_sweep(args) -> int:
                    on_branch_end="cold" if args.past_folds else "stop", executor=ex, chunks=jobs)
     bar.close()
     sols, how = sw.solutions, sw.reached
-    paths = [write_sweep_csv(param, values, sols, out / "sweep.csv", how)]
+    paths = [write_sweep_csv(param, values, sols, out / "sweep.csv", how)]     # in value order, not-attempted too
     if sw.branch_end:
         print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
@@ -457,17 +467,60 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_bench(args) -> int:
+    from .io.workprecision import write
+    from .studies.workprecision import NS, STATES, TOLS, study
+    if args.repeats < 1:
+        raise _Usage(f"--repeats = {args.repeats!r} is not valid; allowed: an integer >= 1")
+    out = _out_dir(args.out)
+    states = ("fig9 dilute, derived",) if args.quick else tuple(STATES)
+    repeats = 2 if args.quick else args.repeats
+    total = repeats * len(states) * (2 * len(TOLS) + len(NS))
+    bar = Progress(total, "bench", unit="run")
+    res = study(states=states, repeats=repeats, progress=bar.step)
+    bar.close()
+    for p in write(res, out):
+        print(f"wrote {p}")
+    return 0
+
+
+def _cmd_extremes(args) -> int:
+    from .io.extremes import counts, write
+    from .studies.extremes import cells, run_cell, worst_balance
+    from .studies.parallel import executor_for
+    jobs = _jobs(args)
+    out = _out_dir(args.out)
+    todo = cells(quick=args.quick)
+    bar = Progress(len(todo), "extremes", unit="cell")
+    rows = []
+    with executor_for(jobs) as ex:
+        it = map(run_cell, todo) if ex is None else ex.map(run_cell, todo)
+        for r in it:
+            rows.append(r)
+            bar.step(f"{r['factor']} = {r['label']}: {r['outcome']} ({r['seconds']:.1f} s)")
+    bar.close()
+    c = counts(rows)
+    wb = worst_balance(rows)
+    title = (f"Robustness grid ({len(rows)} cells): " + ", ".join(f"{o} {n}" for o, n in c.items() if n)
+             + ("" if math.isnan(wb) else f"; worst balance error of a flow {wb:.0e}"))
+    for p in write(rows, out, title):
+        print(f"wrote {p}")
+    print(title)
+    return 1 if c["error"] else 0
+
+
 def _cmd_reproduce(args) -> int:
     from .reproduce.cases import parse_target
     from .reproduce.report import reproduce
     _checked(parse_target, args.target)
+    jobs = _jobs(args)
     path = reproduce(args.target, _out_dir(args.out), reading=args.reading, cache_dir=args.cache,
-                     quiet=args.quiet)
+                     quiet=args.quiet, jobs=jobs)
     print(f"wrote {path} and {path.parent / 'reproduce'}/")
     return 0
 
 
-_COMMANDS = {"reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
+_COMMANDS = {"bench": _cmd_bench, "extremes": _cmd_extremes, "reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
              "report": _cmd_report, "crosscheck": _cmd_crosscheck, "branch": _cmd_branch}
 
 

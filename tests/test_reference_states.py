@@ -26,7 +26,8 @@ RTOL = 1e-8
 def test_reference_state(ref):
     sc = BUILTIN[ref["scene"]].with_(model=ModelOptions.preset(ref["reading"]), height=None, holdup=ref["holdup"])
     nu_c, wf = map(float, re.match(r"nu_c=([\d.]+), w x ([\d.]+)", ref["start"]).groups())
-    sols = [s for s in find_all(sc, SolverOptions(tol=1e-10, start_max_nodes=20000), nu_starts=(nu_c,),
+    sols = [s for s in find_all(sc, SolverOptions(tol=1e-10, start_max_nodes=20000, attempt_seconds=1e6,
+                                                     time_budget=1e6), nu_starts=(nu_c,),
                                 w_factors=(wf,)) if s.success]
     assert len(sols) == 1
     st = sols[0].state

@@ -26,6 +26,15 @@ def _title(sol) -> str:
             f"{amount}")
 
 
+#: an overlay of more states than this gets a colour scale instead of a legend
+MAX_LEGEND = 10
+
+
+def _cmap(x):
+    from matplotlib import colormaps
+    return colormaps["viridis"](x)
+
+
 def plot_profiles(sols, path: Path, labels=None, eta_max=None, title=None) -> Path:
     """u, nu and w against eta = y/d, as in the paper's figures (a), (b), (c).
 
@@ -37,11 +46,13 @@ def plot_profiles(sols, path: Path, labels=None, eta_max=None, title=None) -> Pa
     pairs = [(s, lab) for s, lab in zip(sols, labels) if s.status == "converged"]
     fig = _figure(figsize=(11, 4.2))
     axes = fig.subplots(1, 3, sharey=True)
-    for s, lab in pairs:
+    many = len(pairs) > MAX_LEGEND
+    colours = _cmap(np.linspace(0.05, 0.95, len(pairs))) if many else [None] * len(pairs)
+    for (s, lab), col in zip(pairs, colours):
         H = s.state.height[1e-3]
         top = eta_max or (H * 1.15 if np.isfinite(H) else s.eta[-1])      # H(1e-3) x 1.15: the saltation layer shows
         keep = s.eta <= top
-        style = {} if s.success else dict(color="0.55", ls="--")
+        style = ({} if col is None else dict(color=col, lw=0.8)) if s.success else dict(color="0.55", ls="--")
         if not s.success:
             lab = f"{lab} ({s.verdict})"
         for ax, f in zip(axes, ("u", "nu", "w")):
@@ -50,7 +61,11 @@ def plot_profiles(sols, path: Path, labels=None, eta_max=None, title=None) -> Pa
         ax.set_xlabel(t)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel(r"$\eta = y/d$")
-    axes[0].legend(fontsize=8)
+    if many:                    # a colour scale instead of a legend of dozens of entries
+        axes[0].text(0.03, 0.97, f"{len(pairs)} states, colour from\n{pairs[0][1]} (dark)\nto {pairs[-1][1]} (light)",
+                     transform=axes[0].transAxes, ha="left", va="top", fontsize=7)
+    else:
+        axes[0].legend(fontsize=8)
     fig.suptitle(title if title is not None else (_title(pairs[0][0]) if len(pairs) == 1 else ""), fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

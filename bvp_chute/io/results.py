@@ -89,14 +89,14 @@ def _cell(v):
     return "" if v is None else v
 
 
-def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
-    """One row per value: ``param, value``, the summary scalars (with ``reading`` and
+def sweep_row(param: str, value, sol, reached: str = "") -> dict:
+    """One row of ``sweep.csv``: ``param, value``, the summary scalars (with ``reading`` and
     ``admissibility``), and ``reached``."""
-    rows = []
-    for i, (v, s) in enumerate(zip(values, sols)):
-        row = {"param": param, "value": float(v), **_flat(s.summary())}
-        row["reached"] = how[i] if how else ""
-        rows.append(row)
+    return {"param": param, "value": float(value), **_flat(sol.summary()), "reached": reached}
+
+
+def write_sweep_rows(rows, path: Path) -> Path:
+    """Write rows of :func:`sweep_row` (columns: ``SWEEP_LEAD`` first, then in order of appearance)."""
     cols = list(SWEEP_LEAD)
     for r in rows:
         cols += [k for k in r if k not in cols]
@@ -106,6 +106,12 @@ def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
         for r in rows:
             w.writerow({k: _cell(r.get(k)) for k in cols})
     return path
+
+
+def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
+    """One row per value (:func:`sweep_row`)."""
+    return write_sweep_rows([sweep_row(param, v, s, how[i] if how else "")
+                             for i, (v, s) in enumerate(zip(values, sols))], path)
 
 
 def write_branch_csv(branch, path: Path) -> Path:

@@ -22,6 +22,8 @@ from .wall import check_geometry
 FRICTION_WARN = 0.5
 #: A holdup or a height beyond this is beyond what the model's arithmetic handles: the wall
 #: normal stress N0 = m cos(alpha) enters w^2 = N/(nu F0) and e^(x_top) N0 must stay finite.
+#: The same cap bounds mu, mu_w (5 mu^2/2 and the friction terms) and the wall's s_hat and
+#: d_hat (powers of d_hat in the wall constants (45)-(48) overflow near d_hat = 1e100).
 MAX_AMOUNT = 1e6
 
 #: What each number field of a Scene allows.
@@ -29,10 +31,10 @@ FIELDS = {
     "alpha_deg": Interval(0.0, 90.0),
     "r": Interval(0.0, 1.0, hi_closed=True),
     "r_w": Interval(0.0, 1.0, hi_closed=True),
-    "mu": Interval(0.0, None, lo_closed=True),
-    "mu_w": Interval(0.0, None, lo_closed=True),
-    "s_hat": Interval(0.0, None, lo_closed=True, note="and s_hat <= d_hat"),
-    "d_hat": Interval(0.0, None),
+    "mu": Interval(0.0, None, lo_closed=True, cap=MAX_AMOUNT),
+    "mu_w": Interval(0.0, None, lo_closed=True, cap=MAX_AMOUNT),
+    "s_hat": Interval(0.0, None, lo_closed=True, note="and s_hat <= d_hat", cap=MAX_AMOUNT),
+    "d_hat": Interval(0.0, None, cap=MAX_AMOUNT),
     "holdup": Interval(0.0, None, cap=MAX_AMOUNT, note="exactly one of holdup, height"),
     "height": Interval(0.0, None, cap=MAX_AMOUNT, note="exactly one of holdup, height"),
     "surface_nu": Interval(0.0, NU_M, note="only with height"),

@@ -71,11 +71,23 @@ def window(bound: dict, holdup: float = SCAN_HOLDUP):
     return (min(ok), max(ok)) if ok else None
 
 
+def _solver_task(task):
+    rd, sh, alphas = task
+    t0 = time.perf_counter()
+    res = solver_scan(rd, sh, alphas)
+    res["seconds"] = time.perf_counter() - t0
+    return res
+
+
 def scan_existence(readings=PRESETS, walls=WALLS, solver_alphas=SOLVER_ALPHAS, cache_dir: Path | None = None,
-                   progress=None) -> dict:
-    """Bound and solver over alpha for each reading and wall; cached as JSON in ``cache_dir``."""
+                   progress=None, executor=None) -> dict:
+    """Bound and solver over alpha for each reading and wall; cached as JSON in ``cache_dir``.
+
+    ``executor`` runs the solver scans (one per reading and wall) side by side.
+    """
     out = {"readings": list(readings), "walls": list(walls), "holdup": SCAN_HOLDUP, "bounds": {}, "solver": {},
            "seconds": {}}
+    todo = []
     for rd in readings:
         out["bounds"][rd], out["solver"][rd] = {}, {}
         for sh in walls:
@@ -85,15 +97,19 @@ def scan_existence(readings=PRESETS, walls=WALLS, solver_alphas=SOLVER_ALPHAS, c
                                   f"{code_hash()[:16]}.json"
             if path is not None and path.exists():
                 out["solver"][rd][sh] = json.loads(path.read_text())
+                if progress is not None:
+                    progress(f"existence {rd} s_hat={sh:g}")
             else:
-                t0 = time.perf_counter()
-                out["solver"][rd][sh] = solver_scan(rd, sh, solver_alphas)
-                out["solver"][rd][sh]["seconds"] = time.perf_counter() - t0
-                if path is not None:
-                    path.parent.mkdir(parents=True, exist_ok=True)
-                    path.write_text(json.dumps(out["solver"][rd][sh]))
-            if progress is not None:
-                progress(f"existence {rd} s_hat={sh:g}")
+                todo.append((rd, sh, path))
+    tasks = [(rd, sh, tuple(solver_alphas)) for rd, sh, _ in todo]
+    results = map(_solver_task, tasks) if executor is None else executor.map(_solver_task, tasks)
+    for (rd, sh, path), res in zip(todo, results):
+        out["solver"][rd][sh] = res
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(res))
+        if progress is not None:
+            progress(f"existence {rd} s_hat={sh:g}")
     return out
 
 

@@ -20,6 +20,7 @@ import numpy as np
 import scipy
 
 from ..solve.energy import BOUND_ASSUMPTIONS, BOUND_CASES
+from ..studies.parallel import executor_for
 from .cases import GROUPS, SPECS, case_of, parse_target
 from .conclusions import alpha_ranges, conclusions, window_text
 from .existence import contradictions, scan_existence, summary_rows
@@ -227,8 +228,13 @@ def errata_section(cases: dict) -> list:
     return lines
 
 
-def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=False) -> Path:
-    """Run ``target`` ("all", "fig10", "fig09_10", ...) into ``outdir``; returns the report's path."""
+def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=False, jobs: int = 1) -> Path:
+    """Run ``target`` ("all", "fig10", "fig09_10", ...) into ``outdir``; returns the report's path.
+
+    ``jobs`` > 1 solves the parameter sets and the existence scans in that many worker
+    processes first (they fill the cache the figure modules then read); the report does not
+    depend on it.
+    """
     numbers = parse_target(target)
     readings = PRESETS if reading is None else (reading,)
     if reading is not None and reading not in PRESETS:
@@ -241,7 +247,10 @@ def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=False) ->
     prog = Progress(n_sets * len(readings) + (3 * len(readings) if full else 0), "reproduce", unit="case",
                     quiet=quiet)
     sections = {}
-    cases = solve_sets(numbers, readings, cache, prog)
+    with executor_for(jobs) as ex:
+        cases = solve_sets(numbers, readings, cache, prog, executor=ex)
+        scan = scan_existence(readings, cache_dir=cache, progress=lambda m: prog.step(m), executor=ex) \
+            if full else None
     groups = [g for g, figs in GROUPS.items() if any(n in numbers for n in figs)]
     for g in groups:
         mod = import_module(f".{g}", __package__)
@@ -250,9 +259,7 @@ def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=False) ->
             run_group(figs, outdir, reading, cache)
         sections.update(res["sections"])
     stated = {rd: stated_numbers(cases[rd], SPECS, numbers) for rd in readings}
-    scan = None
     if full:
-        scan = scan_existence(readings, cache_dir=cache, progress=lambda m: prog.step(m))
         plot_existence(scan, outdir / FIGDIR / "existence_fig3_walls.png")
     concl = {rd: conclusions(cases[rd], rd, summary_rows(scan) if scan else None, stated[rd]) for rd in readings}
     prog.close()

@@ -22,26 +22,33 @@ from .states import PRESETS, PROFILE_FIELDS, solve_case
 FIGDIR, DATADIR, CACHEDIR = "reproduce/figures", "reproduce/data", "reproduce/.cache"
 
 
+def _case_task(task):
+    """One parameter set under one reading (top level: runs in workers; the cache is shared on disk)."""
+    first, rd, same_as, cache_dir, extras = task
+    return solve_case(BUILTIN[first], rd, same_as=same_as, cache_dir=cache_dir, extras=extras)
+
+
 def solve_sets(numbers, readings=PRESETS, cache_dir=None, progress: Progress | None = None,
-               extras: bool = True) -> dict:
+               extras: bool = True, executor=None) -> dict:
     """{reading: {scene name: CaseResult}} for every scene of the figures ``numbers``.
 
     Scenes of one parameter set share one CaseResult (solved once, under the set's first
-    scene over all figures).
+    scene over all figures).  ``executor`` (a :class:`concurrent.futures.Executor`) solves
+    the sets side by side; results do not depend on it.
     """
     needed = {}
     for n in numbers:
         for name in SPECS[n].scenes:
             needed.setdefault(case_of(name), []).append(name)
     all_sets = distinct_sets()
+    tasks = [(first, rd, all_sets[first][1:], cache_dir, extras) for rd in readings for first in needed]
+    results = map(_case_task, tasks) if executor is None else executor.map(_case_task, tasks)
     out = {rd: {} for rd in readings}
-    for rd in readings:
-        for first, names in needed.items():
-            res = solve_case(BUILTIN[first], rd, same_as=all_sets[first][1:], cache_dir=cache_dir, extras=extras)
-            for name in set(names) | {first}:
-                out[rd][name] = res
-            if progress is not None:
-                progress.step(f"{rd} {first}")
+    for (first, rd, *_), res in zip(tasks, results):
+        for name in set(needed[first]) | {first}:
+            out[rd][name] = res
+        if progress is not None:
+            progress.step(f"{rd} {first}")
     return out
 
 

@@ -1,0 +1,181 @@
+"""What the common studies cost, as ratios against a baseline checkout measured in the same run.
+
+Run:  git worktree add /tmp/baseline dfeeb2e        # the code before the speed work
+      python validation/benchmark_studies.py --baseline /tmp/baseline [--quick] [--out DIR]
+
+Each study runs as a subprocess with PYTHONPATH set to the baseline checkout and then to this
+one (alternating which goes first over the repeats), so both see the same machine load; the
+ratio baseline/current is the speed-up.  The studies:
+
+* ``sweep100``: ``chute sweep fig9 --param alpha_deg --values 20.7:21.7:100`` (the baseline also
+  draws one picture per value; here ``--pictures`` asks for that, and is timed too);
+* ``existence``: ``validation/existence_map.py`` (figure 9's parameters over 66 (alpha, holdup)
+  cells plus conclusion (i)'s 39 cells), each checkout running its own script; the per-cell
+  counts must be identical; here also with ``--jobs 2``;
+* ``failing``: cold solves that find no flowing state (figures 5, 6, 8, 11 at 18 deg, 14 at
+  mu = 0.1, 17 at r = 0.8, and figure 3 at 10 deg): the slowest single solve;
+* ``single``: 20 cold solves of figure 9 (the initial guess, the checks per rhs call).
+
+Writes DIR/benchmark_studies.md and .json (default DIR out/validation; ``--out
+validation/results`` updates the committed table).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parents[1]
+
+FAILING = '''
+import time, warnings, json, sys
+warnings.simplefilter("ignore")
+from bvp_chute import BUILTIN, solve
+names = ["fig5", "fig6", "fig8", "fig11_alpha18", "fig14_mu0.1", "fig17_r0.8"]
+out = {}
+for n in names:
+    t = time.perf_counter(); s = solve(BUILTIN[n]); out[n] = [time.perf_counter() - t, s.status]
+sc = BUILTIN["fig3_s0"].with_(alpha_deg=10.0)
+t = time.perf_counter(); s = solve(sc); out["fig3_s0 at 10 deg"] = [time.perf_counter() - t, s.status]
+print(json.dumps(out))
+'''
+SINGLE = '''
+import time, warnings, json
+warnings.simplefilter("ignore")
+from bvp_chute import BUILTIN, solve
+solve(BUILTIN["fig9"])
+t = time.perf_counter()
+for _ in range(20):
+    s = solve(BUILTIN["fig9"])
+print(json.dumps({"per_solve_s": (time.perf_counter() - t) / 20, "slip": s.slip_velocity}))
+'''
+
+
+def run(cmd, checkout: Path, cwd: Path, timeout=7200):
+    env = {**os.environ, "PYTHONPATH": str(checkout), "PYTHONWARNINGS": "ignore"}
+    t = time.perf_counter()
+    p = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+    return time.perf_counter() - t, p
+
+
+def counts(csv_path: Path) -> list:
+    rows = csv_path.read_text().splitlines()[1:]
+    return [tuple(r.split(",")[:4]) for r in rows]
+
+
+def part_b(md_path: Path) -> list:
+    text = md_path.read_text()
+    return [ln for ln in text.split("## B.")[1].splitlines() if ln.startswith("| fig")]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", required=True, help="a checkout of the code to compare with")
+    ap.add_argument("--out", default="out/validation", help="output folder (default out/validation)")
+    ap.add_argument("--quick", action="store_true", help="the existence map's --quick grid, sweep of 30 values")
+    ap.add_argument("--only", default="sweep,single,failing,existence",
+                    help="comma-separated studies to run (default all); the others are kept from DIR's "
+                    "benchmark_studies.json")
+    args = ap.parse_args(argv)
+    only = set(args.only.split(","))
+    bad = only - {"sweep", "single", "failing", "existence"}
+    if bad:
+        raise SystemExit(f"--only = {args.only!r} is not valid; allowed: sweep, single, failing, existence")
+    base = Path(args.baseline).resolve()
+    if not (base / "bvp_chute").is_dir():
+        raise SystemExit(f"--baseline = {args.baseline!r} is not valid; allowed: a checkout holding bvp_chute/")
+    sides = {"baseline": base, "current": HERE}
+    old = Path(args.out) / "benchmark_studies.json"
+    res = json.loads(old.read_text()) if old.exists() else {}
+    res["load_average_at_start"] = os.getloadavg()
+    py = sys.executable
+    n_sweep = 30 if args.quick else 100
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        if "sweep" in only:
+            sweep = [py, "-m", "bvp_chute", "sweep", "fig9", "--param", "alpha_deg", "--values",
+                     f"20.7:21.7:{n_sweep}"]
+            r = {}
+            for side in ("baseline", "current"):
+                dt, p = run(sweep + ["--out", f"sw_{side}"], sides[side], tmp)
+                r[side] = dt
+            dt, p = run(sweep + ["--out", "sw_pics", "--pictures"], HERE, tmp)
+            r["current --pictures"] = dt
+            res["sweep"] = dict(values=n_sweep, seconds=r, ratio=r["baseline"] / r["current"])
+            print("sweep", res["sweep"], flush=True)
+        for key, code in (("single", SINGLE), ("failing", FAILING)):
+            if key not in only:
+                continue
+            r = {}
+            for side in ("current", "baseline"):
+                dt, p = run([py, "-c", code], sides[side], tmp)
+                r[side] = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else p.stderr[-500:]
+            res[key] = r
+            print(key, r, flush=True)
+        if "single" in only:
+            res["single"]["ratio"] = res["single"]["baseline"]["per_solve_s"] / res["single"]["current"]["per_solve_s"]
+        if "failing" in only:
+            res["failing"]["slowest"] = {s: max(v[0] for v in res["failing"][s].values())
+                                         for s in ("baseline", "current")}
+        if "existence" in only:
+            quick = ["--quick"] if args.quick else []
+            r, out = {}, {}
+            for side, jobs in (("current", 1), ("baseline", 1), ("current --jobs 2", 2)):
+                ck = sides[side.split()[0]]
+                extra = ["--jobs", str(jobs)] if jobs > 1 else []
+                od = tmp / f"ex_{side.replace(' ', '_')}"
+                dt, p = run([py, str(ck / "validation" / "existence_map.py"), "--out", str(od), *quick, *extra],
+                            ck, tmp)
+                r[side] = dt
+                out[side] = (counts(od / "existence_map_fig9.csv"), part_b(od / "existence_map.md")) \
+                    if p.returncode == 0 else p.stderr[-500:]
+                print("existence", side, dt, flush=True)
+            same = out["current"] == out["baseline"] and out["current --jobs 2"] == out["current"]
+            diff = [] if same else [(a, b) for a, b in zip(out["baseline"][0], out["current"][0]) if a != b]
+            res["existence"] = dict(seconds=r, ratio=r["baseline"] / r["current"],
+                                    jobs2_speedup=r["current"] / r["current --jobs 2"], identical_counts=same,
+                                    cells=len(out["current"][0]) + 3 * len(part_b_angles(out["current"][1])),
+                                    differing_cells=diff)
+    outdir = Path(args.out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    (outdir / "benchmark_studies.json").write_text(json.dumps(res, indent=1, default=str))
+    e, s, f, g = res["existence"], res["sweep"], res["failing"], res["single"]
+    lines = ["# What the studies cost: this checkout against a baseline, in one run", "",
+             f"Generated by `python validation/benchmark_studies.py --baseline ...{' --quick' if args.quick else ''}`.",
+             "Wall times of whole commands (subprocesses), baseline and current run one after the other on the "
+             f"same machine (load average at the start of the last run: {res['load_average_at_start'][0]:.1f} on "
+             f"{os.cpu_count()} cores).", "",
+             "| study | baseline (s) | current (s) | speed-up | notes |", "|---|---|---|---|---|",
+             f"| sweep of {s['values']} values (fig9, alpha 20.7-21.7) | {s['seconds']['baseline']:.1f} | "
+             f"{s['seconds']['current']:.1f} | {s['ratio']:.1f}x | with `--pictures`: "
+             f"{s['seconds']['current --pictures']:.1f} s |",
+             f"| existence map (fig9 grid + conclusion (i) cells) | {e['seconds']['baseline']:.0f} | "
+             f"{e['seconds']['current']:.0f} | {e['ratio']:.1f}x | identical counts: {e['identical_counts']}; "
+             f"`--jobs 2`: {e['seconds']['current --jobs 2']:.0f} s ({e['jobs2_speedup']:.2f}x over 1 job) |",
+             f"| slowest failing solve (of {len(f['current']) if isinstance(f['current'], dict) else '?'}) | "
+             f"{f['slowest']['baseline']:.1f} | {f['slowest']['current']:.1f} | "
+             f"{f['slowest']['baseline'] / f['slowest']['current']:.1f}x | default budgets |",
+             f"| one cold solve of fig9 (mean of 20) | {g['baseline']['per_solve_s'] * 1e3:.1f} ms | "
+             f"{g['current']['per_solve_s'] * 1e3:.1f} ms | {g['ratio']:.2f}x | slip differs by "
+             f"{abs(g['current']['slip'] / g['baseline']['slip'] - 1):.1e} (relative) |", "",
+             "Failing solves (s, status):", "", "| scene | baseline | current |", "|---|---|---|"]
+    for k in f["current"]:
+        b, c = f["baseline"][k], f["current"][k]
+        lines.append(f"| {k} | {b[0]:.1f} ({b[1]}) | {c[0]:.1f} ({c[1]}) |")
+    if e["differing_cells"]:
+        lines += ["", "Cells whose counts differ (baseline, current): " + "; ".join(map(str, e["differing_cells"]))]
+    (outdir / "benchmark_studies.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def part_b_angles(lines):
+    return lines[0].split("|")[2:-1] if lines else []
+
+
+if __name__ == "__main__":
+    main()
