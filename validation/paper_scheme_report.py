@@ -1,4 +1,4 @@
-"""What the §5 scheme converges to (issue 5, item 2), with numbers.
+"""What the paper's §5 scheme converges to, printed and derived, with numbers.
 
     python validation/paper_scheme_report.py
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import random
 
 import sympy as sp
+from sympy.printing.latex import LatexPrinter
 
 from .. import constitutive as C
 from .. import system as Sy
@@ -27,15 +28,99 @@ def _display_map():
             Sy.g2b: sp.Symbol("g_{2b}"), Sy.N0: sp.Symbol(r"\hat{N}_0")}
 
 
-def L(e):
-    """sympy.latex with the display names of the derivation's symbols (s_hat -> \\hat s, ...)."""
+def _terminating(q: int) -> bool:
+    """True if 1/q has a finite decimal expansion (q has no prime factor but 2 and 5)."""
+    for f in (2, 5):
+        while q % f == 0:
+            q //= f
+    return q == 1
+
+
+def exact_decimal(x) -> str | None:
+    """The finite decimal expansion of a rational, e.g. 853/500000 -> '0.001706'; None if it has none."""
+    x = sp.Rational(x)
+    if not _terminating(int(x.q)):
+        return None
+    k = 0
+    while (x * 10**k).q != 1:
+        k += 1
+    digits = str(abs(int(x * 10**k))).rjust(k + 1, "0")
+    s = digits[:len(digits) - k] + ("." + digits[len(digits) - k:] if k else "")
+    return ("-" if x < 0 else "") + s
+
+
+def _long(x) -> bool:
+    """A rational worth printing as a decimal: a denominator of 20 or more, or a numerator of 100 or more."""
+    return x.q >= 20 or (x.q > 1 and abs(x.p) >= 100)
+
+
+def _sig(dec: str) -> int:
+    """The number of significant digits of a decimal string."""
+    return len(dec.lstrip("-").replace(".", "").lstrip("0"))
+
+
+def _as_decimal(x) -> str | None:
+    """A long positive rational as its exact decimal (853/500000 -> '0.001706'), if it has a short one;
+    with a denominator of 1000 or more, also one whose decimal repeats a single digit."""
+    if x.is_Integer or not _long(x):
+        return None
+    if x < sp.Rational(1, 1000):
+        return None
+    dec = exact_decimal(x)
+    if dec is None and x.q >= 1000:             # one repeating digit: 853/300000 -> 0.00284\overline{3}
+        dec = frep(x, max_period=1)
+        dec = None if dec.startswith("\\") else dec
+    if dec is None or _sig(dec.split("\\")[0]) > 7:
+        return None
+    return dec
+
+
+class _DecimalLatex(LatexPrinter):
+    """sympy.latex, except that long rationals with a short exact decimal print as that decimal:
+    853/500000 -> 0.001706, 303/25 -> 12.12, chi^(339/500) -> chi^{0.678}; a coefficient whose
+    reciprocal is such a decimal goes to the denominator (500000/853 x -> x/(0.001706)).  Other
+    rationals stay fractions (1/3, 3125/20472), except one with a denominator of 1000 or more whose
+    decimal repeats one digit (853/6000 -> 0.1421\\overline{6}), exact too."""
+
+    def _print_Rational(self, expr):
+        dec = _as_decimal(abs(expr))
+        if dec is None:
+            return super()._print_Rational(expr)
+        return ("-" if expr < 0 else "") + dec
+
+    def _print_Mul(self, expr):
+        c, rest = expr.as_coeff_Mul()
+        if c.is_Rational and not c.is_Integer and rest != 1:
+            if c < 0 and (_as_decimal(-c) or _as_decimal(1 / -c)):
+                return "- " + self._print(-expr)
+            num, den = sp.fraction(rest, exact=True)
+            top = "" if num == 1 else self._print(num)
+            top = r"\left(" + top + r"\right)" if num.is_Add else top
+            bottom = "" if den == 1 else self._print(den)
+            dec = _as_decimal(c)
+            if dec is not None:
+                top = dec + (r"\," + top if top else "")          # 0.001706\,u' w: the number set apart
+                return top if den == 1 else r"\frac{%s}{%s}" % (top, bottom)
+            inv = _as_decimal(1 / c) if c > 100 else None       # 500000/853, not 192/5
+            if inv is not None and _sig(inv) <= 4:
+                return r"\frac{%s}{%s}" % (top or "1", (inv + " " + bottom).strip())
+        return super()._print_Mul(expr)
+
+
+def L(e, decimals=True, **settings):
+    """sympy.latex with the display names of the derivation's symbols (s_hat -> \\hat s, ...).
+
+    With ``decimals``, long rationals with a finite decimal expansion print as that decimal (exact:
+    853/500000 as 0.001706); the others (853/6000) stay fractions.  ``settings`` go to the LaTeX
+    printer.
+    """
     try:
         e = sp.sympify(e)
         if isinstance(e, sp.Basic):
             e = e.xreplace(_display_map())
     except (sp.SympifyError, TypeError):
         pass
-    return sp.latex(e)
+    return _DecimalLatex(settings).doprint(e) if decimals else sp.latex(e, **settings)
 
 
 # ---------------------------------------------------------------------------
@@ -50,6 +135,28 @@ def fnum(x, digits=4):
         return f"{x:.{digits}g}"
     m, e = f"{x:.{digits - 1}e}".split("e")
     return rf"{m}\times 10^{{{int(e)}}}"
+
+
+def frep(x, max_period=3) -> str:
+    """A rational as an exact decimal, its repeating part overlined (853/6000 -> 0.1421\\overline{6});
+    a rational whose period is longer than max_period, as a fraction."""
+    x = sp.Rational(x)
+    dec = exact_decimal(abs(x))
+    sign = "-" if x < 0 else ""
+    if dec is not None:
+        return sign + dec
+    p, q = abs(int(x.p)), int(x.q)
+    whole, rem = divmod(p, q)
+    digits, seen = [], {}
+    while rem and rem not in seen:
+        seen[rem] = len(digits)
+        rem *= 10
+        digits.append(str(rem // q))
+        rem %= q
+    start = seen[rem]
+    if len(digits) - start > max_period:
+        return sign + rf"\frac{{{p}}}{{{q}}}"
+    return sign + f"{whole}." + "".join(digits[:start]) + r"\overline{" + "".join(digits[start:]) + "}"
 
 
 def ftxt(x, digits=4):

@@ -11,7 +11,7 @@ from .. import closures as Cl
 from .. import constitutive as C
 from .. import printed as Pm
 from ..printed import PRINTED as P
-from .checks import L, XI, compare, fnum, is_const, is_zero, limit_nu0, primes, tf, xi_form
+from .checks import L, XI, compare, fnum, frep, is_const, is_zero, limit_nu0, primes, tf, xi_form
 from .doc import Check, Doc, Results
 from .shared import DNU, DU, DW, F0s, F1s, chi, mu, nu, r, red, w, z
 
@@ -124,18 +124,21 @@ def section_constitutive(doc: Doc, R: Results):
                    coef_is_const=is_const(coef_der, {nu, chi, r, mu}))
     doc.check(Check("(37)", "F3", "F_3 = " + L(rd.F3), "F_3 = " + L(P["(37)"].expr),
                     v + f". Split: derived $F_3 \\nu F_0/[(1+r^2)(\\chi^{{-1}} + 4.8\\nu + 12.12\\nu^2\\chi)] = "
-                    f"{L(coef_der)} = {fnum(coef_der, 7)}$ (a constant; equal to $(5/6)(0.0853)(2)$, from (12) and "
+                    f"{frep(coef_der)} = {L(coef_der, decimals=False)}$ (a constant; equal to $(5/6)(0.0853)(2)$, "
+                    "from (12) and "
                     f"$dk/d\\eta = 2 d g\\, w\\, w'$: {sp.Rational(5, 3) * C.BETA0_COEF == coef_der}), "
                     f"printed 0.1422, relative difference ${fnum(rel, 3)}$; printed bracket $-$ derived bracket "
                     f"$= {L(R['37']['br_diff'])}$ (printed $12.12\\nu\\chi$, (12) has $12.12\\nu^2\\chi$).", ok))
     r37 = R["37"]
     R.erratum(
         "3", "(37)", "$0.1422(1+r^2)(\\chi^{-1} + 4.8\\nu + 12.12\\nu\\chi)/(\\nu F_0)$",
-        f"${L(r37['coef_der'])}(1+r^2)(\\chi^{{-1}} + 4.8\\nu + 12.12\\nu^2\\chi)/(\\nu F_0)$",
-        f"bracket: printed $-$ derived $= {L(r37['br_diff'])}$; coefficient derived $= {fnum(r37['coef_der'], 7)}$ "
+        f"${frep(r37['coef_der'])}\\,(1+r^2)(\\chi^{{-1}} + 4.8\\nu + 12.12\\nu^2\\chi)/(\\nu F_0)$",
+        f"bracket: printed $-$ derived $= {L(r37['br_diff'])}$; coefficient derived $= {frep(r37['coef_der'])}$ "
         f"(constant: {tf(r37['coef_is_const'])}), printed 0.1422, relative difference ${fnum(r37['rel'], 3)}$: "
-        "0.1422 is $853/6000$ rounded to four digits, not a misprint; the misprint is $\\nu\\chi$ for $\\nu^2\\chi$.",
-        "Exact $853/6000 = (5/3)(0.0853)$ (every reading) and $\\nu^2\\chi$ from (12).")
+        f"0.1422 is ${frep(r37['coef_der'])}$ rounded to four digits, not a misprint; the misprint is $\\nu\\chi$ "
+        "for $\\nu^2\\chi$.",
+        f"Exact ${frep(r37['coef_der'])} = {L(r37['coef_der'], decimals=False)} = (5/3)(0.0853)$ (every reading) "
+        "and $\\nu^2\\chi$ from (12).")
 
     # (32), (33) and the neglected term -------------------------------------------
     chk32 = sp.simplify(rd.eps_hat - rd.N_hat * w * rd.F2)

@@ -166,6 +166,12 @@ def _tex_display(latex):
     return "\\[\n" + latex + "\n\\]"
 
 
+def _tex_rule(n: int) -> str:
+    """A table rule with 2pt of space above and below it.  A page may break only right after the rule
+    (``\\cline``, unlike longtable's ``\\hline``, is not drawn again at the top of the next page)."""
+    return rf"\noalign{{\nobreak\vskip 2pt}}\cline{{1-{n}}}\noalign{{\nobreak\vskip 2pt}}"
+
+
 def render_tex(doc: Doc, title: str) -> str:
     out = [r"\documentclass[10pt]{article}",
            r"\usepackage[T1]{fontenc}",
@@ -176,7 +182,7 @@ def render_tex(doc: Doc, title: str) -> str:
            r"\usepackage{longtable,array}",
            r"\usepackage{graphicx}",
            r"\setlength{\parindent}{0pt}\setlength{\parskip}{4pt}",
-           r"\setlength{\emergencystretch}{2em}",
+           r"\setlength{\emergencystretch}{3em}",
            r"\allowdisplaybreaks",
            r"\title{" + tex_text(title) + "}", r"\date{}",
            r"\begin{document}", r"\maketitle"]
@@ -206,13 +212,16 @@ def render_tex(doc: Doc, title: str) -> str:
             scale = (0.985 - 0.0125 * n) / sum(widths)       # leave room for 2 x 3pt column separation
             widths = [round(w_ * scale, 4) for w_ in widths]
             spec = "".join(f">{{\\raggedright\\arraybackslash}}p{{{w}\\linewidth}}" for w in widths)
-            out.append("{\\footnotesize\\setlength{\\tabcolsep}{3pt}")
+            # a gap on both sides of every rule and between the lines of a cell, so that inline
+            # fractions neither touch a rule nor the line above or below them
+            out.append("{\\footnotesize\\setlength{\\tabcolsep}{3pt}\\setlength{\\lineskiplimit}{1.5pt}"
+                       "\\setlength{\\lineskip}{2pt}")
             out.append(f"\\begin{{longtable}}{{{spec}}}")
-            out.append(r"\hline")
-            out.append(" & ".join(r"\textbf{" + tex_text(h) + "}" for h in headers) + r" \\ \hline")
+            out.append(_tex_rule(n))
+            out.append(" & ".join(r"\textbf{" + tex_text(h) + "}" for h in headers) + r" \\" + _tex_rule(n))
             out.append(r"\endhead")
             for row in rows:
-                out.append(" & ".join(tex_text(str(c)) for c in row) + r" \\ \hline")
+                out.append(" & ".join(tex_text(str(c)) for c in row) + r" \\" + _tex_rule(n))
             out.append(r"\end{longtable}}")
     out.append(r"\end{document}")
     return "\n".join(out) + "\n"

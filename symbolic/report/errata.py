@@ -11,8 +11,8 @@ from .doc import Doc, Results, erratum_order
 def section_errata(doc: Doc, R: Results):
     doc.h("8. Errata table")
     doc.p("Every verdict below is assembled from the SymPy results computed in §§1-5 of this report when it runs. "
-          "Rows 1-17 were listed when the project started (each verified here); rows N1-N10 were found while "
-          "checking §§2-5 and the appendices.")
+          "Rows 1-17 are the disagreements apparent on reading the paper, each verified here; rows N1-N10 are "
+          "the further ones the checks of §§2-5 and the appendices found.")
     E = R.setdefault("errata", [])
     E.sort(key=lambda e: erratum_order(e.key))
     doc.table(["#", "equation", "printed", "derived", "computed verdict", "how the code resolves it"],

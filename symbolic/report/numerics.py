@@ -283,7 +283,7 @@ def section_numerics(doc: Doc, R: Results):
                     "values. At $\\nu_n = 0$ the bracketed term $3\\nu F_0G_2/(2F_1)$ tends to: "
                     + "; ".join(f"`{k}` ${L(xi_form(v))}$" for k, v in lim61.items())
                     + ". So for `linear`/`sqrt2_up` the printed (61) drops $G_2$ entirely; for `inverse` "
-                      "($B \\propto 1/(\\nu\\chi)$) a finite $B$-part survives (new): "
+                      "($B \\propto 1/(\\nu\\chi)$) a finite $B$-part survives: "
                     + ", ".join(f"case {lab} {ftxt(v)}" for lab, v in vals) + " (cases listed in §7).", False))
     r61 = R["61"]
     R.erratum(

@@ -134,6 +134,8 @@ def section_readings(doc: Doc, R: Results):
     R["readings"] = table_vals
     doc.p("These tables compare the wall coefficients only; this report solves nothing numerically. The "
           "profile-level effect of each reading (how far it moves the slip and surface velocities, the flow rate, "
-          "the depth and the mean $\\nu$ of representative states, and which states converge at all) is a study "
-          "of the numeric package (`bvp_chute.studies.sensitivity.readings_sensitivity`), reported in "
-          "`validation/README.md`.")
+          "the depth and the mean $\\nu$ of representative states, and which states converge at all) is computed "
+          "by the numeric package: every combination of the switches on representative states by "
+          "`bvp_chute.studies.sensitivity.readings_sensitivity`, and each switch of a reading flipped alone, "
+          "figure by figure, in `validation/REPORT.md` (its column 'erratum choices move H or slip by'; "
+          "`validation/README.md` describes how it is produced).")

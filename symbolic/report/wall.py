@@ -14,7 +14,7 @@ from .. import wall as Wl
 from ..printed import PRINTED as P
 from .checks import L, compare, fnum, ftxt, is_zero, primes, sign_word, tf
 from .doc import Check, Doc, Results
-from .shared import DW, F0s, F3s, PAPER_GEOMETRIES, by_reading, chi, d_hat, nu, s_hat, w, wall
+from .shared import DU, DW, F0s, F3s, PAPER_GEOMETRIES, by_reading, chi, d_hat, nu, red, s_hat, w, wall
 
 
 def _hats(e):
@@ -58,7 +58,7 @@ def section_wall(doc: Doc, R: Results):
                         f"$\\hat d={L(dh)}, \\hat s={L(sh)}$: {fnum(vd)} / {fnum(vp)}" for dh, sh, vd, vp in cases)
                     + f". Printed $> 1$ in every case of the paper: {R['17']['all_printed_gt1']}; derived "
                       f"$\\le 1$ in every case: {R['17']['all_derived_le1']}.", sp.simplify(st_d - st_p) == 0))
-    doc.p("Roughness (new): derived $\\partial\\sin\\theta/\\partial\\hat s = " + L(sp.simplify(dsd))
+    doc.p("Roughness: derived $\\partial\\sin\\theta/\\partial\\hat s = " + L(sp.simplify(dsd))
           + "$, $\\partial\\sin\\theta/\\partial\\hat d = " + L(sp.simplify(ddd))
           + f"$: $\\theta$ grows with $\\hat s$ ({dsd.is_positive}) and falls with $\\hat d$ ({ddd.is_negative}). "
             "§6 says the wall is rougher 'when $\\hat s$ increases or $\\hat d$ decreases' and models the smooth "
@@ -182,12 +182,15 @@ def section_wall(doc: Doc, R: Results):
                     f"flow), $\\omega = {L(om_der)} > 0$, which is `omega_from_N` of the derivation: "
                     f"{R['13']['der_match']}.", False))
     r25 = R["25"]
+    res29 = r25["printed"]["(29)"]
+    k29 = sp.simplify(res29 / (red().F1 * DU**2 * w))         # the residual in terms of F1 (a number)
+    res29_txt = f"{L(k29)} F_1 u'^{{2}} w" if k29.is_number else L(primes(res29))
     R.erratum(
         "1", "(25), (13)", "$N = \\tau_{yy}$, $S = -\\tau_{xy}$; $M = \\lambda\\cdot\\tau$",
         "$N = -\\tau_{yy} = P$, $S = \\tau_{xy}$; $M = -\\lambda\\cdot\\tau$ ($M_y = N$, $M_x = -S$)",
         "with (25) as printed, printed/implied for (27), (28), (30), (31): "
         + ", ".join(f"${L(r25['printed'][e])}$" for e in ("(27)", "(28)", "(30)", "(31)"))
-        + f", (29) residual off by ${L(primes(r25['printed']['(29)']))}$; with the derived convention all "
+        + f", (29) residual off by ${res29_txt}$; with the derived convention all "
           f"agree: {tf(r25['ok_derived'])}. Printed (13) with (16) needs $\\omega = {L(R['13']['om_pr'])} < 0$.",
         "`reduce_laws` uses $N = -\\tau_{yy}$, $S = \\tau_{xy}$; `derive_wall` uses $M = -\\lambda\\cdot\\tau$.")
 
