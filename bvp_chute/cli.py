@@ -6,25 +6,36 @@
     chute branch SCENE --param NAME --range A:B [--out DIR]
     chute crosscheck SCENE [--out DIR]   the paper's §5 scheme beside collocation
     chute scenes [NAME]                  list the built-in scenes, or print one as TOML
-    chute report --out DIR               the symbolic derivation report
+    chute report [--out DIR]             the symbolic derivation report
+    chute reproduce TARGET [--out DIR]   the paper verified figure by figure
+    chute bench [--out DIR]              work-precision of every method
+    chute extremes [--out DIR]           the robustness grid
+
+Every command takes ``--json`` (one JSON document on stdout) and ``--quiet``; every command
+that writes a folder records ``DIR/run.json`` (:mod:`bvp_chute.io.runlog`) and removes its
+own earlier files there first.  ``chute --version`` prints the version and commit.
 
 SCENE is a path to a TOML scene file (:mod:`bvp_chute.io.scenefile`) or a built-in name
 (:mod:`bvp_chute.model.scenes`).  Exit codes: 0 a flowing state; 1 no flowing state (the
 summary is still written, with the reason); 2 invalid input or usage (one line on stderr,
-no traceback).  Input is checked completely before any solve starts; only errors of that
+no traceback, nothing written); 130 interrupted (Ctrl-C: one line, and run.json says so).  Input is checked completely before any solve starts; only errors of that
 phase become exit 2, so a ValueError from inside a solve (a bug) still shows its traceback.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
 import math
+import os
 import sys
 import warnings
 from dataclasses import replace
 from pathlib import Path
 
 from .io.progress import Progress
-from .io.results import (run_record, sweep_row, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv,
+from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
+from .io.results import (_jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv,
                          write_sweep_rows)
 from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
@@ -68,10 +79,17 @@ def _solver_flags(p):
                    help="do not fall back on continuation in holdup when every start fails (faster failures)")
 
 
+def _version_text() -> str:
+    c = git_commit()
+    return f"chute (bvp_chute) {package_version()}" + (f", commit {c}" if c else "")
+
+
 def _parser():
     ap = _Parser(prog="chute", description="Steady granular flow down a bumpy inclined chute "
                  "(Cao, Ahmadi & Massoudi 1996).  SCENE is a .toml scene file or a built-in name "
                  "(`chute scenes`).  Exit codes: 0 a flowing state, 1 no flowing state, 2 invalid input.")
+    ap.add_argument("--version", action="version", version=_version_text(),
+                    help="print the package version and git commit, and exit")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
     s = sub.add_parser("solve", help="solve a scene and write profile.csv, summary.json, profile.png")
     s.add_argument("scene", nargs="?", default=scenes.DEFAULT,
@@ -124,28 +142,33 @@ def _parser():
     _reading_flag(sc)
     bn = sub.add_parser("bench", help="work-precision: error against cost for collocation (analytic and FD "
                         "Jacobians) and the §5 scheme on the same states; writes workprecision.csv, .png, .md")
-    bn.add_argument("--out", required=True, help="output folder")
+    bn.add_argument("--out", default="out", help="output folder (default ./out)")
     bn.add_argument("--repeats", type=int, default=5, help="interleaved runs per setting (default 5; the median)")
     bn.add_argument("--quick", action="store_true", help="one state (figure 9 dilute), 2 repeats: a smoke run")
     ex = sub.add_parser("extremes", help="robustness grid: figure 9's scene with one factor at a time taken to "
                         "its extreme, plus corners; writes extremes.csv, .md, .png")
-    ex.add_argument("--out", required=True, help="output folder")
+    ex.add_argument("--out", default="out", help="output folder (default ./out)")
     ex.add_argument("--quick", action="store_true", help="the combined corners only (7 cells)")
     _jobs_flag(ex, "cells solved side by side")
     r = sub.add_parser("report", help="write the symbolic derivation report (needs sympy)")
-    r.add_argument("--out", required=True, help="output folder")
+    r.add_argument("--out", default="out", help="output folder (default ./out)")
     rp = sub.add_parser("reproduce", help="verify the paper figure by figure: solve every case under each "
                         "reading, draw the figures, check the stated numbers and conclusions; writes DIR/REPORT.md")
     rp.add_argument("target", help="all, a figure (fig3 ... fig19) or a group (fig09_10, fig11_13, ...)")
-    rp.add_argument("--out", required=True,
-                    help="output folder: DIR/REPORT.md, DIR/reproduce/figures, DIR/reproduce/data (`--out "
+    rp.add_argument("--out", default="out",
+                    help="output folder (default ./out): DIR/REPORT.md, DIR/reproduce/figures, DIR/reproduce/data (`--out "
                     "validation` regenerates the committed report)")
     rp.add_argument("--reading", choices=tuple(READINGS), default=None,
                     help="run one reading only (default: derived, printed and paper_fit)")
     rp.add_argument("--cache", default=None,
                     help="folder of solved cases to reuse (default DIR/reproduce/.cache)")
-    rp.add_argument("--quiet", action="store_true", help="no progress bar")
     _jobs_flag(rp, "parameter sets and existence scans solved side by side")
+    for p in sub.choices.values():
+        p.add_argument("--json", action="store_true",
+                       help="print one JSON document on stdout (exit code, result, run record); the usual "
+                       "messages go to stderr")
+        p.add_argument("--quiet", action="store_true", help="no progress bar and no messages (errors still go "
+                       "to stderr)")
     return ap
 
 
@@ -183,10 +206,26 @@ def _load(args):
     return sf
 
 
+class _Run:
+    """The run of one command: its output folder (created by ``_out_dir``, after the input checks)."""
+    folder: RunFolder | None = None
+    created = False
+    argv: list = []
+    result = None
+
+
 def _out_dir(text) -> Path:
+    """The output folder, created now (after every input check), owned by this run (run.json)."""
+    if not str(text).strip():
+        raise _Usage(f"--out = {text!r} is not valid; allowed: a folder name (default ./out)")
     out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise _Usage(f"--out = {text!r} is a file; allowed: a folder")
+    _Run.created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
+        if _Run.folder is None:
+            _Run.folder = RunFolder(out, " ".join(["chute", *_Run.argv]), _Run.argv).start()
     except OSError as e:
         raise _Usage(f"--out = {text!r} cannot be created ({e.strerror}); allowed: a writable folder") from None
     return out
@@ -246,6 +285,7 @@ def _cmd_solve(args) -> int:
         return _solve_all(sf, opt, out, _jobs(args))
     sol = solve(sf.scene, opt, guess=args.guess)
     paths = write_solution(sol, out, extra=_extra(sf, opt))
+    _Run.result = summary_dict(sol, _extra(sf, opt))
     _print_solution(sol, paths)
     return 0 if sol.success else 1
 
@@ -260,8 +300,10 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
                        if any(s.verdict == v for s in sols))
     print(f"{sf.scene.name}: {len(flows)} distinct flowing steady state(s) found"
           + (f" (and {others} converged state(s), not flows)" if others else ""))
+    _Run.result = []
     for k, sol in enumerate(sols, 1):
         paths = write_solution(sol, out / f"state_{k}", extra={**_extra(sf, opt), "state": k})
+        _Run.result.append(summary_dict(sol, {**_extra(sf, opt), "state": k}))
         st = sol.state
         print(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
               f"slip {st.slip_velocity:.6g}, max nu {st.max_nu:.4g}, H(1e-2) {st.height[1e-2]:.4g}; "
@@ -285,6 +327,7 @@ def _crosscheck(sf, opt, out, guess) -> int:
             return 1
     res = crosscheck(sf.scene, solver_options=opt, guess=guess)
     paths = write_crosscheck(res, out, title=sf.scene.name)
+    _Run.result = {k: v for k, v in res.items() if not k.startswith("_")}
     p, c = res["paper"], res["collocation"]
     print(f"{sf.scene.name}: paper scheme {p['status']} in {res['paper_iterations']} iterations "
           f"({res['paper_time_s']:.2f} s); collocation {c['status']} ({c.get('regime')}, "
@@ -335,6 +378,9 @@ def _cmd_branch(args) -> int:
             return 1
     br = follow_both(start, args.param, lo, hi, max_points=args.max_points, options=replace(opt, continuation=False))
     paths = [write_branch_csv(br, out / "branch.csv"), plot_branch(br, out / "branch.png", title=sf.scene.name)]
+    _Run.result = {"param": args.param, "points": len(br.points), "stop_reason": br.stop_reason, "folds": br.folds,
+                   "classes": {v: sum(p.solution.verdict == v for p in br.points)
+                               for v in ("flowing", "plug", "nonphysical")}}
     counts = ", ".join(f"{sum(p.solution.verdict == v for p in br.points)} {v}"
                        for v in ("flowing", "plug", "nonphysical"))
     print(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
@@ -355,6 +401,7 @@ def _cmd_check(args) -> int:
     m = sc.model
     sw = ", ".join(f"{k}={v}" for k, v in m.switches.items())
     print(f"{sf.source}: valid scene {sc.name!r}: {_describe(sc)}")
+    _Run.result = {"valid": True, "scene": sc.name, **run_record(sc, opt, source=sf.source, method=sf.method)}
     print(f"  model {m.variant}, reading {m.label} ({sw}); solver {sf.method}, "
           f"formulation {opt.formulation}, tol {opt.tol:g}, continuation {opt.continuation}")
     return 0
@@ -384,7 +431,7 @@ def _cmd_report(args) -> int:
     except ImportError as e:
         raise _Usage(f"the report needs sympy and the symbolic package ({e}); "
                      "install with pip install -e '.[symbolic]'") from None
-    for p in write_report(args.out):
+    for p in write_report(_out_dir(args.out)):
         print(f"wrote {p}")
     return 0
 
@@ -447,6 +494,8 @@ def _cmd_sweep(args) -> int:
     bar.close()
     sols, how = sw.solutions, sw.reached
     paths = [write_sweep_csv(param, values, sols, out / "sweep.csv", how)]     # in value order, not-attempted too
+    _Run.result = {"branch_end": sw.branch_end or None,
+                   "rows": [sweep_row(param, v, s_, r_) for v, s_, r_ in zip(values, sols, how)]}
     if sw.branch_end:
         print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
@@ -529,21 +578,59 @@ def _one_line(e) -> str:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code (0 a flow, 1 none, 2 invalid input, 130 interrupted)."""
     def show(message, category, filename, lineno, file=None, line=None):
         print(f"chute: warning: {_one_line(message)}", file=sys.stderr)
 
+    argv = list(sys.argv[1:] if argv is None else argv)
+    _Run.folder, _Run.created, _Run.argv, _Run.result = None, False, argv, None
+    real_stdout = sys.stdout
+    quiet_before = Progress.default_quiet
     with warnings.catch_warnings():
         warnings.showwarning = show
         try:
             args = _parser().parse_args(argv)
-            return _COMMANDS[args.cmd](args)
+            Progress.default_quiet = args.quiet or args.json
+            sink = open(os.devnull, "w") if args.quiet else (sys.stderr if args.json else real_stdout)
+            try:
+                with contextlib.redirect_stdout(sink):
+                    rc = _COMMANDS[args.cmd](args)
+            finally:
+                if args.quiet:
+                    sink.close()
+            rec = _Run.folder.finish("complete", rc) if _Run.folder else None
+            if args.json:
+                print(json.dumps({"exit_code": rc, "result": _Run.result, "run": rec}, indent=1,
+                                 default=_jsonable), file=real_stdout)
+            return rc
         except _Usage as e:
+            _abandon()
             print(f"chute: error: {_one_line(e)}", file=sys.stderr)
             return 2
         except OSError as e:
+            if _Run.folder:
+                _Run.folder.finish("failed", 2)
             print(f"chute: error: cannot write {e.filename!r} ({e.strerror})", file=sys.stderr)
             return 2
+        except KeyboardInterrupt:
+            where = ""
+            if _Run.folder:
+                _Run.folder.finish("interrupted", 130)
+                where = f"; {_Run.folder.out / RUN_FILE} marks the run interrupted"
+            print(f"chute: interrupted{where}", file=sys.stderr)
+            return 130
+        finally:
+            Progress.default_quiet = quiet_before
+
+
+def _abandon():
+    """An input error after the folder was made: leave nothing this run created."""
+    f = _Run.folder
+    if f is None:
+        return
+    (f.out / RUN_FILE).unlink(missing_ok=True)
+    if _Run.created and f.out.is_dir() and not any(f.out.iterdir()):
+        f.out.rmdir()
 
 
 if __name__ == "__main__":

@@ -33,7 +33,8 @@ def write_profile_csv(sol: Solution, path: Path) -> Path:
 def run_record(scene, solver_options=None, source="Scene", method="collocation") -> dict:
     """What a summary records of the input that ran: source, method, model (reading and
     resolved switches), the scene's parameters and the solver options."""
-    return {"source": source, "method": method, "model": scene.model.record(),
+    from .runlog import provenance
+    return {**provenance(), "source": source, "method": method, "model": scene.model.record(),
             "scene_parameters": {k: getattr(scene, k) for k in
                                  ("alpha_deg", "r", "r_w", "mu", "mu_w", "s_hat", "d_hat", "holdup",
                                   "height", "surface_nu")},

@@ -1,0 +1,101 @@
+"""The command line as an interface: versions, help, run.json, folders that never mix runs, --json, --quiet,
+Ctrl-C."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bvp_chute.cli import _parser, main
+from bvp_chute.io.runlog import package_version
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _chute(*args, cwd, **kw):
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    return subprocess.run([sys.executable, "-m", "bvp_chute", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=300, env=env, **kw)
+
+
+def test_version_names_the_package_version(tmp_path):
+    p = _chute("--version", cwd=tmp_path)
+    assert p.returncode == 0
+    assert p.stdout.startswith(f"chute (bvp_chute) {package_version()}")
+
+
+def test_every_argument_of_every_command_has_help():
+    ap = _parser()
+    sub = next(a for a in ap._actions if a.__class__.__name__ == "_SubParsersAction")
+    missing = [f"{name} {a.dest}" for name, p in sub.choices.items() for a in p._actions
+               if a.help is None or not str(a.help).strip()]
+    assert not missing, missing
+    assert all(a.help for a in ap._actions if a.dest != "cmd")
+    for name, p in sub.choices.items():
+        assert any(a.dest == "json" for a in p._actions) and any(a.dest == "quiet" for a in p._actions), name
+
+
+def test_run_json_records_the_run_and_a_later_run_removes_its_own_files(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["solve", "fig9", "--out", str(out)]) == 0
+    rec = json.loads((out / "run.json").read_text())
+    assert rec["state"] == "complete" and rec["exit_code"] == 0
+    assert rec["version"] == package_version() and "commit" in rec
+    assert set(rec["files"]) == {"profile.csv", "summary.json", "profile.png"}
+    s = json.loads((out / "summary.json").read_text())
+    assert s["version"] == package_version() and "commit" in s
+    (out / "mine.txt").write_text("not the command's")
+    # a failing run into the same folder: the old picture must not survive beside the new summary
+    assert main(["solve", "fig9", "--out", str(out), "--guess", "dense", "--no-continuation"]) == 1
+    rec2 = json.loads((out / "run.json").read_text())
+    assert rec2["exit_code"] == 1 and "profile.png" not in rec2["files"]
+    assert not (out / "profile.png").exists()
+    assert (out / "mine.txt").read_text() == "not the command's"
+
+
+@pytest.mark.parametrize("argv", [["solve", "fig9", "--out", ""], ["solve", "fig7", "--all", "--out", "NEW"],
+                                  ["sweep", "fig9", "--param", "nope", "--values", "1:2:3", "--out", "NEW"],
+                                  ["solve", "no_such_scene", "--out", "NEW"]])
+def test_an_input_error_exits_2_and_creates_nothing(tmp_path, argv, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("chute: error:") and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_json_prints_one_document_on_stdout(tmp_path, capsys):
+    assert main(["solve", "fig9", "--out", str(tmp_path / "j"), "--json"]) == 0
+    cap = capsys.readouterr()
+    doc = json.loads(cap.out)
+    assert doc["exit_code"] == 0 and doc["run"]["state"] == "complete"
+    assert doc["result"]["success"] is True and abs(doc["result"]["slip_velocity"] - 2.38887) < 1e-4
+    assert "slip velocity" in cap.err                     # the usual messages moved to stderr
+
+
+def test_quiet_prints_nothing_but_writes_everything(tmp_path, capsys):
+    assert main(["sweep", "fig9", "--param", "alpha_deg", "--values", "20.7,21", "--out", str(tmp_path / "q"),
+                 "--quiet"]) == 0
+    cap = capsys.readouterr()
+    assert cap.out == "" and cap.err == ""
+    assert (tmp_path / "q" / "sweep.csv").exists()
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_ctrl_c_ends_with_one_line_exit_130_and_marks_the_run(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    p = subprocess.Popen([sys.executable, "-m", "bvp_chute", "extremes", "--out", "x", "--quiet"], cwd=tmp_path,
+                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while not (tmp_path / "x" / "run.json").exists() and time.time() - t0 < 60:
+        time.sleep(0.1)
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert err.strip().splitlines() == [f"chute: interrupted; {Path('x') / 'run.json'} marks the run interrupted"]
+    assert json.loads((tmp_path / "x" / "run.json").read_text())["state"] == "interrupted"
