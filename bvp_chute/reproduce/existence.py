@@ -29,7 +29,7 @@ from ..model.scenes import BUILTIN
 from ..solve.energy import existence_bound
 from ..solve.problem import Problem
 from ..studies.multiplicity import find_all
-from .states import PRESETS, code_hash
+from .states import OPTIONS, PRESETS, code_hash
 
 WALLS = (0.0, 0.2, 0.4)
 BOUND_ALPHAS = tuple(float(a) for a in range(5, 61))
@@ -57,7 +57,7 @@ def solver_scan(reading: str, s_hat: float, alphas=SOLVER_ALPHAS, holdup: float 
     for a in alphas:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            sols = [s for s in find_all(wall_scene(s_hat, a, reading, holdup)) if s.status == "converged"]
+            sols = [s for s in find_all(wall_scene(s_hat, a, reading, holdup), OPTIONS) if s.status == "converged"]
         v = next((c for c in ORDER if any(s.verdict == c for s in sols)), "nothing")
         verdicts.append(v)
         details.append([(s.verdict, s.state.height[1e-2], s.state.slip_velocity) for s in sols])

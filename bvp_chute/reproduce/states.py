@@ -55,6 +55,9 @@ from .metrics import shape_metrics
 PRESETS = ("derived", "printed", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
 CACHE_VERSION = 5
+#: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
+#: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
+OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)
 #: The numbers that define a parameter set (distinct sets are solved once).
 SET_FIELDS = ("alpha_deg", "r", "r_w", "mu", "mu_w", "s_hat", "d_hat", "holdup", "height", "surface_nu")
 PROFILE_FIELDS = ("eta", "u", "nu", "w", "N", "S", "K", "production", "dissipation")
@@ -471,7 +474,7 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
     """
     if reading not in PRESETS:
         raise ValueError(f"reading = {reading!r} is not valid; allowed: {', '.join(PRESETS)}")
-    opt = opt or SolverOptions()
+    opt = opt or OPTIONS
     sc = scene.with_(model=ModelOptions.preset(reading))
     path = None
     if cache_dir is not None:
