@@ -71,6 +71,7 @@ def test_branch_points_satisfy_the_balances(branches):
             assert s.success == (s.verdict == "flowing")
 
 
+@pytest.mark.slow          # 20 s: the branch command end to end (the branch library is tested above, fast)
 def test_chute_branch_writes_csv_and_plot(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bvp_chute", "branch", "fig9", "--param", "alpha_deg",
                         "--range", "19:23", "--guess", "dense", "--max-points", "30", "--out", "b",

@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _generated as gen
+from ..io.results import jsonable
 from ..model import ModelOptions, Scene
 from ..solve import SolverOptions, solve, solve_for_height
 from ..solve.continuation import warm_solve
@@ -500,16 +501,8 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
                      note=note, seconds=time.perf_counter() - t0)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(res.to_json(), default=_jsonable))
+        path.write_text(json.dumps(res.to_json(), default=jsonable))
     return res
-
-
-def _jsonable(v):
-    if isinstance(v, (np.floating, np.integer)):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    return str(v)
 
 
 __all__ = ["CLOSURE_SENSITIVE", "CaseResult", "PRESETS", "StateRecord", "TREND_STEPS", "code_hash",
