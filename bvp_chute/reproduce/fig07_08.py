@@ -6,11 +6,7 @@ paper's layout and writes its data; see :mod:`bvp_chute.reproduce.run`.
 """
 from __future__ import annotations
 
-from .run import run_group
+from .run import group_main
 
 FIGURES = (7, 8)
-
-
-def main(outdir, reading=None, cache_dir=None, progress=None, extras=True) -> dict:
-    """Reproduce figure(s) 7, 8 into ``outdir`` (see :func:`bvp_chute.reproduce.run.run_group`)."""
-    return run_group(FIGURES, outdir, reading, cache_dir, progress, extras)
+main = group_main(FIGURES)

@@ -52,6 +52,16 @@ def solve_sets(numbers, readings=PRESETS, cache_dir=None, progress: Progress | N
     return out
 
 
+def group_main(figures):
+    """The ``main(outdir, reading=None, cache_dir=None, progress=None, extras=True)`` of one
+    figure module: :func:`run_group` on ``figures``."""
+    def main(outdir, reading=None, cache_dir=None, progress=None, extras=True) -> dict:
+        return run_group(figures, outdir, reading, cache_dir, progress, extras)
+    main.__doc__ = (f"Reproduce figure(s) {', '.join(map(str, figures))} into ``outdir`` (see "
+                    ":func:`bvp_chute.reproduce.run.run_group`).")
+    return main
+
+
 def write_figure_csv(spec, cases: dict, path: Path) -> Path:
     """Long-format CSV: one row per (curve, reading, state, eta)."""
     path = Path(path)
@@ -165,5 +175,5 @@ def run_group(numbers, outdir, reading=None, cache_dir=None, progress: Progress 
     return {"cases": cases, "sections": sections, "files": files, "readings": readings}
 
 
-__all__ = ["CACHEDIR", "DATADIR", "FIGDIR", "Progress", "figure_section", "figure_verdict", "run_group",
+__all__ = ["CACHEDIR", "DATADIR", "FIGDIR", "Progress", "figure_section", "figure_verdict", "group_main", "run_group",
            "solve_sets", "write_figure_csv"]
