@@ -5,6 +5,7 @@
     chute sweep SCENE --param NAME --values A:B:N [--out DIR]
     chute branch SCENE --param NAME --range A:B [--out DIR]
     chute crosscheck SCENE [--out DIR]   the paper's §5 scheme beside collocation
+    chute plot DIR... [--out FILE]       redraw or overlay saved results, without solving
     chute scenes [NAME]                  list the built-in scenes, or print one as TOML
     chute report [--out DIR]             the symbolic derivation report
     chute reproduce TARGET [--out DIR]   the paper verified figure by figure
@@ -34,9 +35,10 @@ from dataclasses import replace
 from pathlib import Path
 
 from .io.progress import Progress
+from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind
 from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
-from .io.results import (_jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv,
-                         write_sweep_rows)
+from .io.results import (jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_branch_json,
+                         write_crosscheck, write_solution, write_states_csv, write_sweep_csv, write_sweep_rows)
 from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
 from .model import scenes
@@ -135,8 +137,23 @@ def _parser():
     b.add_argument("--guess", choices=GUESS_NAMES, default=None,
                    help="start on the steady state this initial guess reaches")
     b.add_argument("--max-points", type=int, default=200, help="points per direction at most (default 200)")
+    b.add_argument("--y", default="flow_rate", metavar="QUANTITY",
+                   help=f"the quantity branch.png draws against the parameter, beside the slip velocity: one of "
+                   f"{', '.join(BRANCH_COLUMNS)} (default flow_rate; mean_nu and H at the surface nu 1e-2)")
     b.add_argument("--out", default="out", help="output folder (default ./out)")
     _reading_flag(b)
+    pl = sub.add_parser("plot", help="redraw or overlay saved results without solving: profile folders (chute "
+                        "solve), sweep, branch and solve --all folders")
+    pl.add_argument("dirs", nargs="+", metavar="DIR",
+                    help="a folder chute wrote: a profile folder (profile.csv + summary.json), a sweep (sweep.csv), "
+                    "a branch (branch.csv) or a solve --all folder (states.csv); several DIRs: their profiles "
+                    "overlaid in one picture (branch folders cannot be overlaid)")
+    pl.add_argument("--out", default=None, metavar="FILE",
+                    help="the picture to write, .png, .pdf or .svg (default DIR/replot.png for one DIR, "
+                    "./overlay.png for several); only this one file is written, no run.json")
+    pl.add_argument("--y", default="flow_rate", metavar="QUANTITY",
+                    help=f"for a branch folder, the quantity drawn against the parameter: one of "
+                    f"{', '.join(BRANCH_COLUMNS)} (default flow_rate)")
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
     _reading_flag(sc)
@@ -302,12 +319,18 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
           + (f" (and {others} converged state(s), not flows)" if others else ""))
     _Run.result = []
     for k, sol in enumerate(sols, 1):
-        paths = write_solution(sol, out / f"state_{k}", extra={**_extra(sf, opt), "state": k})
+        paths = write_solution(sol, out / f"state_{k}", extra=_extra(sf, opt), state=k)
         _Run.result.append(summary_dict(sol, {**_extra(sf, opt), "state": k}))
         st = sol.state
         print(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
               f"slip {st.slip_velocity:.6g}, max nu {st.max_nu:.4g}, H(1e-2) {st.height[1e-2]:.4g}; "
               f"wrote {paths[0].parent}/")
+    if sols:
+        from .io.plots import states_figure
+        print(f"  wrote {write_states_csv(sols, out / 'states.csv')}")
+        fig = states_figure(sols, name=sf.scene.name, reading=sf.scene.model.label)
+        fig.savefig(out / "all_states.png", dpi=130)
+        print(f"  wrote {out / 'all_states.png'}")
     return 0 if flows else 1
 
 
@@ -359,6 +382,7 @@ def _cmd_branch(args) -> int:
         raise _Usage(f"--range = {args.range!r} is not valid; allowed: A:B with A < B")
     if args.max_points < 3:
         raise _Usage(f"--max-points = {args.max_points} is not valid; allowed: an integer >= 3")
+    _branch_y(args.y)
     if args.param != "holdup" or sf.scene.holdup is not None:
         v0 = float(getattr(sf.scene, args.param))
         if not lo <= v0 <= hi:
@@ -377,7 +401,10 @@ def _cmd_branch(args) -> int:
                   f"{args.range}; nothing followed")
             return 1
     br = follow_both(start, args.param, lo, hi, max_points=args.max_points, options=replace(opt, continuation=False))
-    paths = [write_branch_csv(br, out / "branch.csv"), plot_branch(br, out / "branch.png", title=sf.scene.name)]
+    label = sf.scene.model.label
+    paths = [write_branch_csv(br, out / "branch.csv"),
+             write_branch_json(br, out / "branch.json", scene=sf.scene.name, reading=label, start=start),
+             plot_branch(br, out / "branch.png", title=sf.scene.name, y=args.y, reading=label)]
     _Run.result = {"param": args.param, "points": len(br.points), "stop_reason": br.stop_reason, "folds": br.folds,
                    "classes": {v: sum(p.solution.verdict == v for p in br.points)
                                for v in ("flowing", "plug", "nonphysical")}}
@@ -393,6 +420,106 @@ def _cmd_branch(args) -> int:
     for p in paths:
         print(f"  wrote {p}")
     return 0
+
+
+def _branch_y(y):
+    if y not in BRANCH_COLUMNS:
+        raise _Usage(f"--y = {y!r} is not valid; allowed: {', '.join(BRANCH_COLUMNS)}")
+    return y
+
+
+PLOT_SUFFIXES = (".png", ".pdf", ".svg")
+
+
+def _cmd_plot(args) -> int:
+    """Redraw (one DIR) or overlay (several) saved results; reads files only, never solves."""
+    from .io import plots, saved
+    _branch_y(args.y)
+    kinds = []
+    for d in args.dirs:
+        kind = folder_kind(d)
+        if kind is None:
+            what = "does not exist" if not Path(d).exists() else "is not a folder chute wrote"
+            raise _Usage(f"DIR = {d!r} {what}; allowed: a folder with " + ", ".join(
+                f"{v} ({k})" for k, v in KINDS.items()))
+        kinds.append(kind)
+    if len(args.dirs) > 1 and "branch" in kinds:
+        bad = args.dirs[kinds.index("branch")]
+        raise _Usage(f"DIR = {bad!r} is a branch folder; allowed: one branch folder alone, or several profile, "
+                     "sweep or solve --all folders to overlay")
+    if args.out is not None:
+        out = Path(args.out)
+        if not str(args.out).strip() or out.suffix.lower() not in PLOT_SUFFIXES:
+            raise _Usage(f"--out = {args.out!r} is not valid; allowed: a file name ending in "
+                         + ", ".join(PLOT_SUFFIXES))
+        if out.is_dir():
+            raise _Usage(f"--out = {args.out!r} is a folder; allowed: a file name ending in "
+                         + ", ".join(PLOT_SUFFIXES))
+    else:
+        out = Path(args.dirs[0]) / "replot.png" if len(args.dirs) == 1 else Path("overlay.png")
+    try:
+        if len(args.dirs) == 1:
+            fig, what = _replot(args.dirs[0], kinds[0], args.y, plots, saved)
+        else:
+            items = []
+            for d, kind in zip(args.dirs, kinds):
+                items += _profiles_of(d, kind, saved, tag=True)
+            fig = plots.profiles_figure(items, title=f"{len(items)} saved states from {len(args.dirs)} folders")
+            what = f"{len(items)} profiles overlaid"
+    except (OSError, ValueError, KeyError, IndexError) as e:
+        raise _Usage(f"DIR = {args.dirs[0]!r} cannot be read ({_one_line(e)}); allowed: a folder as chute "
+                     "wrote it") from None
+    if fig is None:
+        print(f"{args.dirs[0]}: nothing to draw ({what}); nothing written")
+        return 1
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=130)
+    _Run.result = {"file": str(out), "kinds": kinds, "drawn": what}
+    print(f"{what}; wrote {out}")
+    return 0
+
+
+def _profiles_of(d, kind, saved, tag=False):
+    """The saved profiles of one folder, labelled (with the folder's name when ``tag``)."""
+    from .io.plots import param_label
+    name = Path(d).name or str(d)
+    if kind == "profile":
+        p = saved.load_profile(d)
+        p.label = f"{name}: {p.name}" if tag else p.name
+        return [p]
+    if kind == "sweep":
+        sw = saved.load_sweep(d)
+        for v, p in zip(sw.values, sw.profiles):
+            p.label = (f"{name}: " if tag else "") + param_label(sw.param, v)
+        return sw.profiles
+    out = saved.load_states(d)
+    for p in out:
+        p.label = (f"{name}: " if tag else "") + f"state {p.state}: {p.regime} {p.verdict}, slip {p.slip_velocity:.3g}"
+    return out
+
+
+def _replot(d, kind, y, plots, saved):
+    """(Figure or None, what was drawn) for one folder."""
+    if kind == "branch":
+        b = saved.load_branch(d)
+        if not len(b.value):
+            return None, "a branch without points"
+        return plots.branch_figure(b, y=y), f"branch of {len(b.value)} points in {b.param} ({y})"
+    if kind == "sweep":
+        sw = saved.load_sweep(d)
+        if not any(p.converged for p in sw.profiles):
+            return None, "no value of the sweep converged"
+        return plots.sweep_figure(sw.param, sw.values, sw.profiles, sw.name, sw.reading), \
+            f"sweep of {len(sw.values)} values in {sw.param}"
+    if kind == "states":
+        profs = saved.load_states(d)
+        if not profs:
+            return None, "no state_K folder"
+        return plots.states_figure(profs, name=profs[0].name, reading=profs[0].reading), f"{len(profs)} states"
+    p = saved.load_profile(d)
+    if not p.converged:
+        return None, f"the solve found no converged state: {p.status}"
+    return plots.profiles_figure([p]), f"profile of {p.name} ({plots.state_words(p)})"
 
 
 def _cmd_check(args) -> int:
@@ -462,7 +589,7 @@ def _jobs(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .io.plots import plot_profiles
+    from .io.plots import sweep_figure
     from .studies.sweep import sweep
     sf = _load(args)
     opt = _options(sf, args)
@@ -500,8 +627,9 @@ def _cmd_sweep(args) -> int:
         print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
     if any(s.status == "converged" for s in sols):
-        paths.append(plot_profiles(sols, out / "profiles.png", labels=[f"{param} = {v:g}" for v in values],
-                                   title=f"{sf.scene.name} [{sf.scene.model.label}]: sweep in {param}"))
+        fig = sweep_figure(param, values, sols, name=sf.scene.name, reading=sf.scene.model.label)
+        fig.savefig(out / "profiles.png", dpi=130)
+        paths.append(out / "profiles.png")
     for v, s, r in zip(values, sols, how):
         extra = (f"slip {s.slip_velocity:.4g}, flow rate {s.flow_rate:.4g}, max nu {s.max_nu:.4g}"
                  if s.success else s.message[:160])
@@ -570,7 +698,7 @@ def _cmd_reproduce(args) -> int:
 
 
 _COMMANDS = {"bench": _cmd_bench, "extremes": _cmd_extremes, "reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
-             "report": _cmd_report, "crosscheck": _cmd_crosscheck, "branch": _cmd_branch}
+             "report": _cmd_report, "crosscheck": _cmd_crosscheck, "branch": _cmd_branch, "plot": _cmd_plot}
 
 
 def _one_line(e) -> str:
@@ -601,7 +729,7 @@ def main(argv=None) -> int:
             rec = _Run.folder.finish("complete", rc) if _Run.folder else None
             if args.json:
                 print(json.dumps({"exit_code": rc, "result": _Run.result, "run": rec}, indent=1,
-                                 default=_jsonable), file=real_stdout)
+                                 default=jsonable), file=real_stdout)
             return rc
         except _Usage as e:
             _abandon()

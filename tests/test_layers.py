@@ -19,6 +19,11 @@ LAYERS = ["spec", "_generated", "model", "solve", "studies", "io", "reproduce", 
 #: The order inside the solve layer (each imports only from the ones before it).
 SOLVE_ORDER = ["options", "problem", "energy", "guess", "solution", "admissibility", "attempt", "continuation",
                "strategy"]
+#: The only imports that run against the layers: ``Solution.plot`` and ``Solution.save`` are
+#: conveniences that draw and write through the io layer.  They import inside the method
+#: body (checked below), so importing ``bvp_chute.solve`` never loads the io layer, and they
+#: are left out of the cycle check for the same reason.
+LAZY_UPWARD = {("solve.solution", "io.plots"), ("solve.solution", "io.results")}
 
 
 def _modules():
@@ -27,9 +32,10 @@ def _modules():
         yield ".".join(rel.parts), path
 
 
-def _imports(name, path):
-    """(module imported, names imported) for every import of ``path``, relative ones resolved."""
-    tree = ast.parse(path.read_text())
+def _imports(name, path, source=None):
+    """(module imported, names imported) for every import of ``path`` (or of ``source``, its text),
+    relative ones resolved."""
+    tree = ast.parse(path.read_text() if source is None else source)
     pkg = name.split(".")
     if path.name != "__init__.py":
         pkg = pkg[:-1]
@@ -66,6 +72,8 @@ def test_layers_import_one_way():
     for name, path in _modules():
         me = _layer(name)
         for target, _ in _imports(name, path):
+            if (name, target) in LAZY_UPWARD:
+                continue
             if _layer(target) > me:
                 bad.append(f"{name} imports {target}")
             if name.startswith("solve.") and target.startswith("solve."):
@@ -73,6 +81,18 @@ def test_layers_import_one_way():
                 if a in SOLVE_ORDER and b in SOLVE_ORDER and SOLVE_ORDER.index(b) >= SOLVE_ORDER.index(a):
                     bad.append(f"{name} imports {target} (solve layer order)")
     assert not bad, bad
+
+
+def test_the_upward_exceptions_import_lazily():
+    """Each LAZY_UPWARD import sits inside a function body, never at module level."""
+    for name in {n for n, _ in LAZY_UPWARD}:
+        path = PKG / (name.replace(".", "/") + ".py")
+        module_level = ast.parse(path.read_text())
+        for node in ast.walk(module_level):          # drop every function body: what is left runs on import
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                node.body = [ast.Pass()]
+        eager = {t for t, _ in _imports(name, path, ast.unparse(module_level))}
+        assert not {t for n, t in LAZY_UPWARD if n == name} & eager, name
 
 
 def test_no_module_takes_a_private_name_from_another():
@@ -84,7 +104,7 @@ def test_no_module_takes_a_private_name_from_another():
 def test_no_import_cycle():
     graph = {}
     for name, path in _modules():
-        graph[name] = {t for t, _ in _imports(name, path)}
+        graph[name] = {t for t, _ in _imports(name, path) if (name, t) not in LAZY_UPWARD}
     names = set(graph)
 
     def resolve(t):          # "model" means "model.__init__" for the graph

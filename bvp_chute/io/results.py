@@ -55,21 +55,55 @@ def write_summary_json(sol: Solution, path: Path, extra: dict | None = None) -> 
     return path
 
 
-def write_solution(sol: Solution, out_dir, extra=None, picture=True) -> list[Path]:
+def write_solution(sol: Solution, out_dir, extra=None, picture=True, state: int | None = None) -> list[Path]:
     """profile.csv, summary.json and (``picture``, a converged state) profile.png into ``out_dir``.
 
+    ``state`` (``solve --all``) numbers the state in the picture's title and the summary.
     A picture of an earlier run is removed when this run has none.
     """
     from .plots import plot_profiles
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    if state is not None:
+        extra = {**(extra or {}), "state": state}
     paths = [write_profile_csv(sol, out / "profile.csv"), write_summary_json(sol, out / "summary.json", extra)]
     png = out / "profile.png"
     if picture and sol.status == "converged":
-        paths.append(plot_profiles([sol], png))
+        paths.append(plot_profiles([sol], png, states=[state]))
     elif png.exists():
         png.unlink()
     return paths
+
+
+def save(sol: Solution, out_dir) -> list[Path]:
+    """What ``chute solve`` writes for ``sol`` (``Solution.save``): profile.csv, summary.json (with
+    the run record of its scene; the solver options are not part of a Solution) and, for a
+    converged state, profile.png."""
+    return write_solution(sol, out_dir, extra=run_record(sol.scene, None, source="Solution.save"))
+
+
+#: Leading columns of ``states.csv`` (``solve --all``); the state's scalars follow.
+STATES_LEAD = ("state", "class", "regime", "guess", "status", "success")
+
+
+def write_states_csv(sols, path: Path) -> Path:
+    """One row per state of ``solve --all``: its number, class, regime, start, then the scalars of
+    the state itself (flowing or not; ``height_0.01`` etc.)."""
+    rows = []
+    for k, s in enumerate(sols, 1):
+        st = s.state.summary() if s.state is not None else {}
+        rows.append({"state": k, "class": s.verdict, "regime": st.get("regime", ""), "guess": s.guess,
+                     "status": s.status, "success": s.success, **_flat({k_: v for k_, v in st.items()
+                                                                        if k_ != "regime"})})
+    cols = list(STATES_LEAD)
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: _cell(r.get(k)) for k in cols})
+    return path
 
 
 def _flat(summary: dict) -> dict:
@@ -125,12 +159,28 @@ def write_branch_csv(branch, path: Path) -> Path:
     return path
 
 
-def _jsonable(v):
+def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", start=None) -> Path:
+    """branch.json: what branch.csv does not say (the scene, the reading, the folds located
+    between the points, why each direction stopped), for ``chute plot`` and for a reader."""
+    rec = {"scene": scene, "reading": reading, "param": branch.param, "folds": branch.folds,
+           "stop_reason": branch.stop_reason, "points": len(branch.points), "wall_time_s": branch.wall_time_s}
+    if start is not None:
+        rec["start"] = {"value": float(getattr(start.scene, branch.param)), "class": start.verdict,
+                        "regime": start.state.regime if start.state is not None else None, "guess": start.guess}
+    path.write_text(json.dumps(rec, indent=2, default=_jsonable) + "\n")
+    return path
+
+
+def jsonable(v):
+    """``json.dumps(default=...)`` for numpy numbers and arrays (anything else as its text)."""
     if isinstance(v, (np.floating, np.integer)):
         return v.item()
     if isinstance(v, np.ndarray):
         return v.tolist()
     return str(v)
+
+
+_jsonable = jsonable
 
 
 def write_crosscheck(res: dict, out_dir, title="") -> list[Path]:

@@ -310,6 +310,19 @@ class Solution:
                              f"{lo:g} <= eta <= {hi:.6g}")
         return profile_at(self.profiles, np.clip(e, lo, hi))
 
+    def plot(self, path=None):
+        """The profile picture (u, nu, w against eta, as ``chute solve``'s profile.png): returns
+        the matplotlib Figure, saved to ``path`` if given.  Drawn on an Agg canvas of its own;
+        matplotlib's global backend and pyplot are left alone."""
+        from ..io.plots import plot_solution      # lazy: the io layer sits above solve (tests/test_layers.py)
+        return plot_solution(self, path)
+
+    def save(self, out_dir):
+        """Write what ``chute solve`` writes into ``out_dir`` (profile.csv, summary.json and, for a
+        converged state, profile.png); returns the paths."""
+        from ..io.results import save              # lazy: the io layer sits above solve (tests/test_layers.py)
+        return save(self, out_dir)
+
     def summary(self) -> dict:
         """The scalars as a JSON-ready dict (the CLI's summary.json).
 

@@ -59,7 +59,8 @@ class Branch:
     wall_time_s: float = 0.0
 
     def table(self):
-        """Rows (arclength, param, fields..., H(1e-2), H(1e-3), mean nu(1e-3), fold, class) for CSV output.
+        """Rows (arclength, param, fields..., H(1e-2), H(1e-3), mean nu(1e-3), mean nu(1e-2), fold,
+        class) for CSV output.
 
         Every converged point is listed with the scalars of its state, in arclength order,
         the refined fold points among them (``fold`` 1; the branch points themselves 0);
@@ -70,14 +71,14 @@ class Branch:
         for p in sorted(self.points + self.fold_rows, key=lambda q: q.s):
             st = p.solution.state
             rows.append([p.s, p.value] + [getattr(st, f) for f in BRANCH_FIELDS]
-                        + [st.height[1e-2], st.height[1e-3], st.mean_nu[1e-3], int(p in self.fold_rows),
-                           p.solution.verdict])
+                        + [st.height[1e-2], st.height[1e-3], st.mean_nu[1e-3], st.mean_nu[1e-2],
+                           int(p in self.fold_rows), p.solution.verdict])
         return rows
 
     @property
     def header(self):
-        return ["arclength", self.param, *BRANCH_FIELDS, "height_0.01", "height_0.001", "mean_nu_0.001", "fold",
-                "class"]
+        return ["arclength", self.param, *BRANCH_FIELDS, "height_0.01", "height_0.001", "mean_nu_0.001",
+                "mean_nu_0.01", "fold", "class"]
 
 
 class _Rows:
