@@ -51,7 +51,7 @@ def summary_dict(sol: Solution, extra: dict | None = None) -> dict:
 
 
 def write_summary_json(sol: Solution, path: Path, extra: dict | None = None) -> Path:
-    path.write_text(json.dumps(summary_dict(sol, extra), indent=2, default=_jsonable) + "\n")
+    path.write_text(json.dumps(summary_dict(sol, extra), indent=2, default=jsonable) + "\n")
     return path
 
 
@@ -167,7 +167,7 @@ def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", st
     if start is not None:
         rec["start"] = {"value": float(getattr(start.scene, branch.param)), "class": start.verdict,
                         "regime": start.state.regime if start.state is not None else None, "guess": start.guess}
-    path.write_text(json.dumps(rec, indent=2, default=_jsonable) + "\n")
+    path.write_text(json.dumps(rec, indent=2, default=jsonable) + "\n")
     return path
 
 
@@ -180,8 +180,6 @@ def jsonable(v):
     return str(v)
 
 
-_jsonable = jsonable
-
 
 def write_crosscheck(res: dict, out_dir, title="") -> list[Path]:
     """crosscheck.json (the result without the live objects) and, when both converged, crosscheck.png."""
@@ -190,7 +188,7 @@ def write_crosscheck(res: dict, out_dir, title="") -> list[Path]:
     d.mkdir(parents=True, exist_ok=True)
     paths = [d / "crosscheck.json"]
     paths[0].write_text(json.dumps({k: v for k, v in res.items() if not k.startswith("_")}, indent=2,
-                                   default=_jsonable) + "\n")
+                                   default=jsonable) + "\n")
     paper, sol = res["_paper"], res["_collocation"]
     png = d / "crosscheck.png"
     if paper.success and sol.success:

@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _generated as gen
+from ..io.results import jsonable
 from ..model import ModelOptions, Scene
 from ..solve import SolverOptions, solve, solve_for_height
 from ..solve.continuation import warm_solve
@@ -55,6 +56,9 @@ from .metrics import shape_metrics
 PRESETS = ("derived", "printed", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
 CACHE_VERSION = 5
+#: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
+#: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
+OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)
 #: The numbers that define a parameter set (distinct sets are solved once).
 SET_FIELDS = ("alpha_deg", "r", "r_w", "mu", "mu_w", "s_hat", "d_hat", "holdup", "height", "surface_nu")
 PROFILE_FIELDS = ("eta", "u", "nu", "w", "N", "S", "K", "production", "dissipation")
@@ -471,7 +475,7 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
     """
     if reading not in PRESETS:
         raise ValueError(f"reading = {reading!r} is not valid; allowed: {', '.join(PRESETS)}")
-    opt = opt or SolverOptions()
+    opt = opt or OPTIONS
     sc = scene.with_(model=ModelOptions.preset(reading))
     path = None
     if cache_dir is not None:
@@ -497,16 +501,8 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
                      note=note, seconds=time.perf_counter() - t0)
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(res.to_json(), default=_jsonable))
+        path.write_text(json.dumps(res.to_json(), default=jsonable))
     return res
-
-
-def _jsonable(v):
-    if isinstance(v, (np.floating, np.integer)):
-        return v.item()
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    return str(v)
 
 
 __all__ = ["CLOSURE_SENSITIVE", "CaseResult", "PRESETS", "StateRecord", "TREND_STEPS", "code_hash",
