@@ -35,7 +35,7 @@ from pathlib import Path
 
 from .io.progress import Progress
 from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
-from .io.results import (_jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv,
+from .io.results import (jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_crosscheck, write_solution, write_sweep_csv,
                          write_sweep_rows)
 from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
@@ -601,7 +601,7 @@ def main(argv=None) -> int:
             rec = _Run.folder.finish("complete", rc) if _Run.folder else None
             if args.json:
                 print(json.dumps({"exit_code": rc, "result": _Run.result, "run": rec}, indent=1,
-                                 default=_jsonable), file=real_stdout)
+                                 default=jsonable), file=real_stdout)
             return rc
         except _Usage as e:
             _abandon()

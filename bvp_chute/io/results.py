@@ -51,7 +51,7 @@ def summary_dict(sol: Solution, extra: dict | None = None) -> dict:
 
 
 def write_summary_json(sol: Solution, path: Path, extra: dict | None = None) -> Path:
-    path.write_text(json.dumps(summary_dict(sol, extra), indent=2, default=_jsonable) + "\n")
+    path.write_text(json.dumps(summary_dict(sol, extra), indent=2, default=jsonable) + "\n")
     return path
 
 
@@ -125,7 +125,8 @@ def write_branch_csv(branch, path: Path) -> Path:
     return path
 
 
-def _jsonable(v):
+def jsonable(v):
+    """``default`` for json.dumps: numpy scalars and arrays as Python numbers and lists, else str."""
     if isinstance(v, (np.floating, np.integer)):
         return v.item()
     if isinstance(v, np.ndarray):
@@ -140,7 +141,7 @@ def write_crosscheck(res: dict, out_dir, title="") -> list[Path]:
     d.mkdir(parents=True, exist_ok=True)
     paths = [d / "crosscheck.json"]
     paths[0].write_text(json.dumps({k: v for k, v in res.items() if not k.startswith("_")}, indent=2,
-                                   default=_jsonable) + "\n")
+                                   default=jsonable) + "\n")
     paper, sol = res["_paper"], res["_collocation"]
     png = d / "crosscheck.png"
     if paper.success and sol.success:
