@@ -95,7 +95,12 @@ def write_states_csv(sols, path: Path) -> Path:
         rows.append({"state": k, "class": s.verdict, "regime": st.get("regime", ""), "guess": s.guess,
                      "status": s.status, "success": s.success, **_flat({k_: v for k_, v in st.items()
                                                                         if k_ != "regime"})})
-    cols = list(STATES_LEAD)
+    return _write_rows(rows, STATES_LEAD, path)
+
+
+def _write_rows(rows, lead, path: Path) -> Path:
+    """A CSV of dict rows: the ``lead`` columns first, then the others in order of appearance."""
+    cols = list(lead)
     for r in rows:
         cols += [k for k in r if k not in cols]
     with open(path, "w", newline="") as fh:
@@ -132,15 +137,7 @@ def sweep_row(param: str, value, sol, reached: str = "") -> dict:
 
 def write_sweep_rows(rows, path: Path) -> Path:
     """Write rows of :func:`sweep_row` (columns: ``SWEEP_LEAD`` first, then in order of appearance)."""
-    cols = list(SWEEP_LEAD)
-    for r in rows:
-        cols += [k for k in r if k not in cols]
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: _cell(r.get(k)) for k in cols})
-    return path
+    return _write_rows(rows, SWEEP_LEAD, path)
 
 
 def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
