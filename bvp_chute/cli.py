@@ -89,7 +89,8 @@ def _version_text() -> str:
 def _parser():
     ap = _Parser(prog="chute", description="Steady granular flow down a bumpy inclined chute "
                  "(Cao, Ahmadi & Massoudi 1996).  SCENE is a .toml scene file or a built-in name "
-                 "(`chute scenes`).  Exit codes: 0 a flowing state, 1 no flowing state, 2 invalid input.")
+                 "(`chute scenes`).  Exit codes: 0 a flowing state, 1 no flowing state, 2 invalid input (nothing "
+                 "written), 130 interrupted (DIR/run.json says so).")
     ap.add_argument("--version", action="version", version=_version_text(),
                     help="print the package version and git commit, and exit")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
