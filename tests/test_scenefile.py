@@ -2,7 +2,7 @@
 
 Every error must name the key with its table, the value given and what is allowed.
 The built-in scenes are checked against the parameters printed in the paper's captions
-(§6), transcribed here once by hand from /work/shared/seed (the paper's text).
+(§6), transcribed here once by hand from the paper's text.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """What the common studies cost, as ratios against a baseline checkout measured in the same run.
 
-Run:  git worktree add /tmp/baseline dfeeb2e        # the code before the speed work
-      python validation/benchmark_studies.py --baseline /tmp/baseline [--quick] [--out DIR]
+Run:  git worktree add ../baseline dfeeb2e          # the code before the speed work
+      python validation/benchmark_studies.py --baseline ../baseline [--quick] [--out DIR]
 
 Each study runs as a subprocess with PYTHONPATH set to the baseline checkout and then to this
 one (alternating which goes first over the repeats), so both see the same machine load; the
