@@ -185,7 +185,7 @@ def test_an_up_slope_flow_is_not_counted_by_all(tmp_path, monkeypatch, capsys):
     rc = main(["solve", "f25.toml", "--reading", "printed", "--all", "--out", "a"])
     out = capsys.readouterr().out
     assert rc == 1 and "0 distinct flowing steady state(s)" in out and "nonphysical" in out
-    for sub in sorted((tmp_path / "a").iterdir()):
+    for sub in sorted((tmp_path / "a").glob("state_*")):
         d = _summary(sub)
         assert d["success"] is False and d["candidate"]["slip_velocity"] <= 0
 
@@ -204,6 +204,6 @@ def test_no_preset_reports_a_success_with_negative_slip(reading, alpha, tmp_path
     if rc == 0:
         assert d["slip_velocity"] > 0
     main(["solve", "f.toml", "--reading", reading, "--all", "--out", "a"])
-    for sub in (tmp_path / "a").iterdir() if (tmp_path / "a").exists() else ():
+    for sub in (tmp_path / "a").glob("state_*"):
         d = _summary(sub)
         assert not d["success"] or d["slip_velocity"] > 0
