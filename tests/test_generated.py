@@ -437,6 +437,14 @@ def test_local_rates_match_sympy(name, rng):
             assert_rel(got[:, k], want, RTOL_SYMPY, f"{name}.local_rates at nu={nu[k]}", kap)
 
 
+def _agrees(ref, key, args, got, what):
+    """``got`` (generated, double) against the SymPy reference ``ref(key, args)`` (40 digits),
+    to RTOL_SYMPY times each entry's cancellation condition number."""
+    want, kap = ref(key, args)
+    got = np.asarray(got)
+    assert_rel(got, np.reshape(want, got.shape), RTOL_SYMPY, what, np.reshape(kap, got.shape))
+
+
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("name", VARIANT_NAMES)
 def test_rhs_and_jac_match_sympy(name, form, rng):
@@ -449,11 +457,8 @@ def test_rhs_and_jac_match_sympy(name, form, rng):
         assert got_f.shape == (4, 3) and got_J.shape == (4, 4, 3)
         for k in range(y.shape[1]):
             args = (t[k], *y[:, k], *p)
-            want, kap = ref(("rhs", form), args)
-            assert_rel(got_f[:, k], want, RTOL_SYMPY, f"{name}.rhs_{form} at {y[:, k]}", kap)
-            want, kap = ref(("jac", form), args)
-            assert_rel(got_J[:, :, k], want.reshape(4, 4), RTOL_SYMPY, f"{name}.jac_{form} at {y[:, k]}",
-                       kap.reshape(4, 4))
+            _agrees(ref, ("rhs", form), args, got_f[:, k], f"{name}.rhs_{form} at {y[:, k]}")
+            _agrees(ref, ("jac", form), args, got_J[:, :, k], f"{name}.jac_{form} at {y[:, k]}")
 
 
 @pytest.mark.parametrize("form", FORMS)
@@ -467,15 +472,13 @@ def test_bc_match_sympy(name, form, rng):
         _, yb = random_states(rng, form, 1)
         ya, yb = ya[:, 0], yb[:, 0]
         args = (*ya, *yb, *p)
-        want, kap = ref(("bc", form), args)
         got = bc(ya, yb, p)
         assert got.shape == (4,)
-        assert_rel(got, want, RTOL_SYMPY, f"{name}.bc_{form} at ya={ya}", kap)
+        _agrees(ref, ("bc", form), args, got, f"{name}.bc_{form} at ya={ya}")
         dya, dyb = bc_jac(ya, yb, p)
         assert dya.shape == dyb.shape == (4, 4)
-        want, kap = ref(("bcjac", form), args)
-        assert_rel(np.hstack([dya.ravel(), dyb.ravel()]), want, RTOL_SYMPY,
-                   f"{name}.bc_jac_{form} (dya then dyb, flattened) at ya={ya}", kap)
+        _agrees(ref, ("bcjac", form), args, np.hstack([dya.ravel(), dyb.ravel()]),
+                f"{name}.bc_jac_{form} (dya then dyb, flattened) at ya={ya}")
 
 
 def test_wall_constants_match_sympy(rng):

@@ -125,21 +125,13 @@ def write_data(path: Path, c: dict, ref: dict, rng: np.random.Generator) -> dict
              f"{len(xf) + len(base)} atoms", "2 atom types", "",
              f"0 {c['lx']:.10f} xlo xhi", f"0 {c['ly']:.10f} ylo yhi",
              f"{ref['zlo']:.6f} {zhi:.6f} zlo zhi", "", "Atoms # sphere", ""]
-    i = 0
-    for p in xf:
-        i += 1
-        lines.append(f"{i} 1 1.0 {rho:.10f} {p[0]:.8f} {p[1]:.8f} {p[2]:.8f}")
-    for p in base:
-        i += 1
-        lines.append(f"{i} 2 1.0 {rho:.10f} {p[0]:.8f} {p[1]:.8f} 0.0")
+    # atom ids: the flow spheres 1..len(xf) (type 1), then the frozen base spheres (type 2, at rest)
+    atoms = [f"1 1.0 {rho:.10f} {p[0]:.8f} {p[1]:.8f} {p[2]:.8f}" for p in xf]
+    atoms += [f"2 1.0 {rho:.10f} {p[0]:.8f} {p[1]:.8f} 0.0" for p in base]
+    vels = [f"{v[0]:.6f} {v[1]:.6f} {v[2]:.6f} 0 0 0" for v in vf] + ["0 0 0 0 0 0"] * len(base)
+    lines += [f"{i} {a}" for i, a in enumerate(atoms, 1)]
     lines += ["", "Velocities", ""]
-    i = 0
-    for v in vf:
-        i += 1
-        lines.append(f"{i} {v[0]:.6f} {v[1]:.6f} {v[2]:.6f} 0 0 0")
-    for _ in base:
-        i += 1
-        lines.append(f"{i} 0 0 0 0 0 0")
+    lines += [f"{i} {v}" for i, v in enumerate(vels, 1)]
     path.write_text("\n".join(lines) + "\n")
     area_frac = len(base) * math.pi / 4 / (c["lx"] * c["ly"])
     return dict(n_base=int(len(base)), base_area_fraction=area_frac, zhi_initial=zhi)
