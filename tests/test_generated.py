@@ -447,7 +447,8 @@ def _agrees(ref, key, args, got, what):
 
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("name", VARIANT_NAMES)
-def test_rhs_and_jac_match_sympy(name, form, rng):
+def test_system_and_boundary_conditions_match_sympy(name, form, rng):
+    """rhs and its Jacobian at random states, then the boundary conditions and theirs."""
     mod, ref = _module(name), reference(name)
     rhs, jac = getattr(mod, f"rhs_{form}"), getattr(mod, f"jac_{form}")
     for _ in range(2):
@@ -459,12 +460,6 @@ def test_rhs_and_jac_match_sympy(name, form, rng):
             args = (t[k], *y[:, k], *p)
             _agrees(ref, ("rhs", form), args, got_f[:, k], f"{name}.rhs_{form} at {y[:, k]}")
             _agrees(ref, ("jac", form), args, got_J[:, :, k], f"{name}.jac_{form} at {y[:, k]}")
-
-
-@pytest.mark.parametrize("form", FORMS)
-@pytest.mark.parametrize("name", VARIANT_NAMES)
-def test_bc_match_sympy(name, form, rng):
-    mod, ref = _module(name), reference(name)
     bc, bc_jac = getattr(mod, f"bc_{form}"), getattr(mod, f"bc_jac_{form}")
     for _ in range(3):
         p = random_params(rng)

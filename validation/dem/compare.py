@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
-import importlib.util
 import json
 import math
 import platform
@@ -51,14 +50,9 @@ from bvp_chute.reproduce.states import PRESETS, StateRecord, cache_key, record, 
 from bvp_chute.solve.admissibility import CLASSES  # noqa: E402
 
 
-def _load_dem_data():
-    spec = importlib.util.spec_from_file_location("dem_data", HERE / "dem_data.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-dem_data = _load_dem_data()
+if str(HERE) not in sys.path:                 # dem_data.py sits beside this script
+    sys.path.insert(0, str(HERE))
+import dem_data  # noqa: E402
 
 COMMAND = "python validation/dem/compare.py --out validation/dem"
 READINGS = tuple(PRESETS)
