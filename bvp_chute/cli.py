@@ -38,12 +38,13 @@ from .io.progress import Progress
 from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind
 from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
 from .io.results import (jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_branch_json,
-                         write_crosscheck, write_solution, write_states_csv, write_sweep_csv, write_sweep_rows)
+                         write_crosscheck, write_solution, write_states_csv, write_sweep_rows)
 from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
 from .model import scenes
 from .solve import FORMULATIONS, GUESS_NAMES, SolverOptions, solve
 from .solve.options import ACCURACIES
+from .studies.parallel import executor_for, imap
 from .studies.sweep import SWEEPABLE, scene_at
 
 MAX_SWEEP_VALUES = 1000
@@ -310,7 +311,6 @@ def _cmd_solve(args) -> int:
 
 def _solve_all(sf, opt, out, jobs=1) -> int:
     from .studies.multiplicity import find_all
-    from .studies.parallel import executor_for
     with executor_for(jobs) as ex:
         sols = find_all(sf.scene, opt, executor=ex)
     flows = [s for s in sols if s.success]
@@ -615,15 +615,14 @@ def _cmd_sweep(args) -> int:
         write_sweep_rows(done, out / "sweep.csv")      # a partial table survives ^C
         bar.step(f"{param} = {v:g}: {sol.status} ({seconds:.1f} s)")
 
-    from .studies.parallel import executor_for
     with executor_for(jobs) as ex:
         sw = sweep(sf.scene, param, values, opt, on_result=each,
                    on_branch_end="cold" if args.past_folds else "stop", executor=ex, chunks=jobs)
     bar.close()
     sols, how = sw.solutions, sw.reached
-    paths = [write_sweep_csv(param, values, sols, out / "sweep.csv", how)]     # in value order, not-attempted too
-    _Run.result = {"branch_end": sw.branch_end or None,
-                   "rows": [sweep_row(param, v, s_, r_) for v, s_, r_ in zip(values, sols, how)]}
+    rows = [sweep_row(param, v, s_, r_) for v, s_, r_ in zip(values, sols, how)]
+    paths = [write_sweep_rows(rows, out / "sweep.csv")]     # in value order, not-attempted values too
+    _Run.result = {"branch_end": sw.branch_end or None, "rows": rows}
     if sw.branch_end:
         print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
@@ -665,15 +664,13 @@ def _cmd_bench(args) -> int:
 def _cmd_extremes(args) -> int:
     from .io.extremes import counts, write
     from .studies.extremes import cells, run_cell, worst_balance
-    from .studies.parallel import executor_for
     jobs = _jobs(args)
     out = _out_dir(args.out)
     todo = cells(quick=args.quick)
     bar = Progress(len(todo), "extremes", unit="cell")
     rows = []
     with executor_for(jobs) as ex:
-        it = map(run_cell, todo) if ex is None else ex.map(run_cell, todo)
-        for r in it:
+        for r in imap(run_cell, todo, ex):
             rows.append(r)
             bar.step(f"{r['factor']} = {r['label']}: {r['outcome']} ({r['seconds']:.1f} s)")
     bar.close()

@@ -29,6 +29,7 @@ from ..model.scenes import BUILTIN
 from ..solve.energy import existence_bound
 from ..solve.problem import Problem
 from ..studies.multiplicity import find_all
+from ..studies.parallel import imap
 from .states import OPTIONS, PRESETS, code_hash
 
 WALLS = (0.0, 0.2, 0.4)
@@ -102,7 +103,7 @@ def scan_existence(readings=PRESETS, walls=WALLS, solver_alphas=SOLVER_ALPHAS, c
             else:
                 todo.append((rd, sh, path))
     tasks = [(rd, sh, tuple(solver_alphas)) for rd, sh, _ in todo]
-    results = map(_solver_task, tasks) if executor is None else executor.map(_solver_task, tasks)
+    results = imap(_solver_task, tasks, executor)
     for (rd, sh, path), res in zip(todo, results):
         out["solver"][rd][sh] = res
         if path is not None:

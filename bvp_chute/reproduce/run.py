@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..io.progress import Progress
 from ..model.scenes import BUILTIN, NOTES
+from ..studies.parallel import imap
 from .cases import SPECS, case_of, curve_label, distinct_sets
 from .figplots import plot_figure
 from .states import PRESETS, PROFILE_FIELDS, solve_case
@@ -42,7 +43,7 @@ def solve_sets(numbers, readings=PRESETS, cache_dir=None, progress: Progress | N
             needed.setdefault(case_of(name), []).append(name)
     all_sets = distinct_sets()
     tasks = [(first, rd, all_sets[first][1:], cache_dir, extras) for rd in readings for first in needed]
-    results = map(_case_task, tasks) if executor is None else executor.map(_case_task, tasks)
+    results = imap(_case_task, tasks, executor)
     out = {rd: {} for rd in readings}
     for (first, rd, *_), res in zip(tasks, results):
         for name in set(needed[first]) | {first}:

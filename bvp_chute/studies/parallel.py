@@ -22,12 +22,18 @@ import contextlib
 from concurrent.futures import Executor, ProcessPoolExecutor
 
 
-def pmap(fn, items, executor: Executor | None = None) -> list:
-    """``[fn(x) for x in items]``, on ``executor`` when given; results in input order."""
+def imap(fn, items, executor: Executor | None = None):
+    """``fn(x)`` for each of ``items``, on ``executor`` when given, yielded in input order as they
+    come (so that a caller can report progress); ``None`` runs them here, one after the other."""
     items = list(items)
     if executor is None or len(items) <= 1:
-        return [fn(x) for x in items]
-    return list(executor.map(fn, items))
+        return map(fn, items)
+    return executor.map(fn, items)
+
+
+def pmap(fn, items, executor: Executor | None = None) -> list:
+    """``[fn(x) for x in items]``, on ``executor`` when given; results in input order."""
+    return list(imap(fn, items, executor))
 
 
 @contextlib.contextmanager
@@ -42,4 +48,4 @@ def executor_for(jobs: int | None):
         yield ex
 
 
-__all__ = ["executor_for", "pmap"]
+__all__ = ["executor_for", "imap", "pmap"]
