@@ -82,6 +82,19 @@ def _solver_flags(p):
                    help="do not fall back on continuation in holdup when every start fails (faster failures)")
 
 
+def _command(sub, name, help, scene=None, out="output folder (default ./out)"):
+    """A subcommand with its SCENE argument (help text ``scene``; none if None) and its --out folder."""
+    p = sub.add_parser(name, help=help)
+    if scene is not None:
+        p.add_argument("scene", help=scene)
+    if out is not None:
+        p.add_argument("--out", default="out", help=out)
+    return p
+
+
+_SCENE = "a scene file or built-in name"
+
+
 def _version_text() -> str:
     c = git_commit()
     return f"chute (bvp_chute) {package_version()}" + (f", commit {c}" if c else "")
@@ -107,33 +120,27 @@ def _parser():
                    "into DIR/state_K/")
     _jobs_flag(s, "with --all, the starts side by side")
     _solver_flags(s)
-    c = sub.add_parser("check", help="validate a scene (file or name) without solving")
-    c.add_argument("scene", help="a scene file or built-in name")
+    c = _command(sub, "check", "validate a scene (file or name) without solving", _SCENE, out=None)
     _reading_flag(c)
-    w = sub.add_parser("sweep", help="solve a scene over a range of one parameter, with warm starts")
-    w.add_argument("scene", help="a scene file or built-in name")
+    w = _command(sub, "sweep", "solve a scene over a range of one parameter, with warm starts", _SCENE)
     w.add_argument("--param", required=True, help=f"one of {', '.join(SWEEPABLE)}")
     w.add_argument("--values", required=True,
                    help="A:B:N (N values from A to B, ends included) or v1,v2,...")
-    w.add_argument("--out", default="out", help="output folder (default ./out)")
+    _jobs_flag(w, "values in N contiguous chunks, each warm-started along itself")
+    _solver_flags(w)
     w.add_argument("--pictures", action="store_true",
                    help="also write profile.png for every value (off by default: drawing costs more than "
                    "solving; the overlay profiles.png is always written)")
     w.add_argument("--past-folds", action="store_true",
                    help="where the branch ends (a fold), solve the remaining values from cold starts instead "
                    "of stopping there")
-    _jobs_flag(w, "values in N contiguous chunks, each warm-started along itself")
-    _solver_flags(w)
-    x = sub.add_parser("crosscheck", help="run the paper's iterative scheme (§5) and collocation on a "
-                       "scene and compare them")
-    x.add_argument("scene", help="a scene file or built-in name")
-    x.add_argument("--out", default="out", help="output folder (default ./out)")
+    x = _command(sub, "crosscheck", "run the paper's iterative scheme (§5) and collocation on a scene and "
+                 "compare them", _SCENE)
     x.add_argument("--guess", choices=("dilute", "dense"), default="dilute",
                    help="the §5 scheme's initial guess (default dilute)")
     _reading_flag(x)
-    b = sub.add_parser("branch", help="follow the steady branch through a scene in one parameter "
-                       "(pseudo-arclength, through folds)")
-    b.add_argument("scene", help="a scene file or built-in name (a height scene is first solved for its holdup)")
+    b = _command(sub, "branch", "follow the steady branch through a scene in one parameter (pseudo-arclength, "
+                 "through folds)", _SCENE + " (a height scene is first solved for its holdup)")
     b.add_argument("--param", required=True, help=f"one of {', '.join(CONTINUABLE)}")
     b.add_argument("--range", required=True, help="A:B, the parameter window")
     b.add_argument("--guess", choices=GUESS_NAMES, default=None,
@@ -142,7 +149,6 @@ def _parser():
     b.add_argument("--y", default="flow_rate", metavar="QUANTITY",
                    help=f"the quantity branch.png draws against the parameter, beside the slip velocity: one of "
                    f"{', '.join(BRANCH_COLUMNS)} (default flow_rate; mean_nu and H at the surface nu 1e-2)")
-    b.add_argument("--out", default="out", help="output folder (default ./out)")
     _reading_flag(b)
     pl = sub.add_parser("plot", help="redraw or overlay saved results without solving: profile folders (chute "
                         "solve), sweep, branch and solve --all folders")
@@ -159,18 +165,15 @@ def _parser():
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
     _reading_flag(sc)
-    bn = sub.add_parser("bench", help="work-precision: error against cost for collocation (analytic and FD "
-                        "Jacobians) and the §5 scheme on the same states; writes workprecision.csv, .png, .md")
-    bn.add_argument("--out", default="out", help="output folder (default ./out)")
+    bn = _command(sub, "bench", "work-precision: error against cost for collocation (analytic and FD "
+                  "Jacobians) and the §5 scheme on the same states; writes workprecision.csv, .png, .md")
     bn.add_argument("--repeats", type=int, default=5, help="interleaved runs per setting (default 5; the median)")
     bn.add_argument("--quick", action="store_true", help="one state (figure 9 dilute), 2 repeats: a smoke run")
-    ex = sub.add_parser("extremes", help="robustness grid: figure 9's scene with one factor at a time taken to "
-                        "its extreme, plus corners; writes extremes.csv, .md, .png")
-    ex.add_argument("--out", default="out", help="output folder (default ./out)")
+    ex = _command(sub, "extremes", "robustness grid: figure 9's scene with one factor at a time taken to its "
+                  "extreme, plus corners; writes extremes.csv, .md, .png")
     ex.add_argument("--quick", action="store_true", help="the combined corners only (7 cells)")
     _jobs_flag(ex, "cells solved side by side")
-    r = sub.add_parser("report", help="write the symbolic derivation report (needs sympy)")
-    r.add_argument("--out", default="out", help="output folder (default ./out)")
+    _command(sub, "report", "write the symbolic derivation report (needs sympy)")
     rp = sub.add_parser("reproduce", help="verify the paper figure by figure: solve every case under each "
                         "reading, draw the figures, check the stated numbers and conclusions; writes DIR/REPORT.md")
     rp.add_argument("target", help="all, a figure (fig3 ... fig19) or a group (fig09_10, fig11_13, ...)")

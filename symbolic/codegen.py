@@ -2,19 +2,23 @@
 
 What is written (``python -m symbolic generate``):
 
-``system.py``, ``system_cgflux.py``
-    The model for each flux option (the paper's §4 without the concentration-gradient flux,
-    and with it): the local rates and both first-order systems with their Jacobians.  chi,
-    chi' and chi'' come from a closure module passed in as ``closure``, so one system serves
-    every radial distribution.
 ``coefficients.py``
-    F0..F3 (34)-(37), k3, G and their nu-derivatives (no flux option enters them).
+    The functions of nu the model is written in: chi, F0..F3 (34)-(37), k3, G, the
+    concentration-gradient coefficient k_cg of (11) and the nu-derivatives the Jacobians
+    need.  chi, chi' and chi'' come from a closure module passed in as ``closure``, so one
+    set of functions serves every radial distribution.
+``system.py``
+    The local rates and both first-order systems with their Jacobians, written in those
+    coefficients (:func:`symbolic.system.build_factored`): each is evaluated once per node,
+    and the flux option is the parameter ``cg_flux`` (0 drops the concentration-gradient
+    term, as the paper's §4 does; 1 keeps it), so one module serves both.
 ``chi_<name>.py``
     One per radial distribution of :mod:`symbolic.closures`: ``chi0``, ``chi1``, ``chi2``
     return chi and its first 0, 1, 2 nu-derivatives.
 ``wall.py``
     The wall constants (45), (46), (48), the derived wall conditions ``slip`` (49) and
-    ``energy_flux`` (50), and the boundary conditions of both formulations.
+    ``energy_flux`` (50), and the boundary conditions of both formulations (also written in
+    the coefficients).
 ``__init__.py``
     The index: names, the closures, the readings of :mod:`symbolic.readings`.
 
@@ -48,8 +52,6 @@ DEFAULT_OUT = HERE.parent / "bvp_chute" / "_generated"
 #: the symbolic sources each kind of module is generated from
 MODEL_SOURCES = ("constitutive.py", "wall.py", "system.py", "codegen.py")
 INDEX_SOURCES = ("readings.py", "closures.py", "wall.py", "system.py", "codegen.py")
-#: file name of the system module for each flux option
-SYSTEM_MODULES = {False: "system", True: "system_cgflux"}
 
 
 # ---------------------------------------------------------------------------
@@ -104,8 +106,7 @@ def banner(module: str, what: str) -> str:
 
 def module_names() -> list[str]:
     """The generated modules, without ``.py``."""
-    return (["__init__", "wall", "coefficients"] + [SYSTEM_MODULES[cg] for cg in S.FLUX_OPTIONS]
-            + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS])
+    return ["__init__", "wall", "coefficients", "system"] + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS]
 
 
 _HASH_LINE = re.compile(r"^# INPUT_HASH: ([0-9a-f]{64})$", re.M)
@@ -172,16 +173,6 @@ def _needed(exprs):
     return syms
 
 
-def _chi_call(needed, indent="    "):
-    """The closure call that gives chi and the derivatives ``needed`` uses (none if none)."""
-    names = ("chi", "chi1", "chi2")
-    used = [k for k, n in enumerate(names) if n in needed]
-    if not used:
-        return []
-    k = max(used)
-    return [f"{indent}{', '.join(names[:k + 1])}, = closure.chi{k}(nu, z)"]
-
-
 def _unpack(names, needed, source, indent="    "):
     """One line unpacking ``source`` into the ``needed`` of ``names`` (``_`` for the others), or none."""
     if not any(n in needed for n in names):
@@ -189,8 +180,21 @@ def _unpack(names, needed, source, indent="    "):
     return [f"{indent}{', '.join(n if n in needed else '_' for n in names)} = {source}"]
 
 
-def _param_lines(needed, indent="    "):
-    return _unpack(S.PARAM_NAMES, needed, "p", indent)
+def _prologue(needed, phi=None, given=()):
+    """The lines that bring what ``needed`` names into scope: the parameters from ``p``, nu and z
+    from the state ``phi`` (if given), the coefficients (one call) -- except the names ``given``
+    (the function's own arguments)."""
+    coeff = any(n in needed for n in S.COEFFICIENT_NAMES)
+    # the values alone where no derivative is needed (the rhs, the residuals), else all of them
+    values = set(S.COEFFICIENT_NAMES) & set(needed) <= set(S.VALUE_NAMES)
+    order, fn = (S.VALUE_NAMES, "values") if values else (S.COEFFICIENT_NAMES, "coefficients")
+    if phi is not None:       # nu, z and the coefficients from the state phi, in one call
+        lines = _unpack(S.PARAM_NAMES, set(needed) - set(given), "p")
+        names = ", ".join(n if n in needed else "_" for n in order)
+        return lines + [f"    nu, z, ({names}) = {fn}_at_phi({phi}, p, closure)" if coeff
+                        else f"    nu, z = NU_M * expit({phi}), expit(-{phi})"]
+    params = (set(needed) | ({"r", "mu"} if coeff else set())) - set(given)
+    return _unpack(S.PARAM_NAMES, params, "p") + _unpack(order, needed, f"{fn}(nu, z, r, mu, closure)")
 
 
 def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
@@ -199,9 +203,7 @@ def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
     needed = _needed(flat)
     lines = [f"def {name}({args}):", f'    """{doc}"""']
     lines += _unpack(states, needed | {"phi"}, "y")
-    lines += _param_lines(needed)
-    lines += ["    nu = NU_M * expit(phi)", "    z = expit(-phi)"]
-    lines += _chi_call(needed)
+    lines += _prologue(needed, "phi")
     tmp, outs = _block(flat)
     lines += tmp
     lines.append(f"    shape = numpy.broadcast({shape_of}).shape")
@@ -218,6 +220,26 @@ def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
     return "\n".join(lines) + "\n"
 
 
+#: how each formulation forms w from its states (30), said in the docstrings of its functions
+W_OF_STATES = {"overburden": "w = (N0 exp(-x)/G(nu))^(1/2), as N = N0 exp(-x)",
+               "height": "w = (exp(psi)/G(nu))^(1/2), psi = ln N"}
+#: the docstrings of the two systems (what each formulation is, in the terms of symbolic/system.py)
+RHS_DOCS = {
+    "overburden": ("d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m).\n\n"
+                   "    x = ln(N0/N) in [0, X]: N = N0 exp(-x), so w = (N0 exp(-x)/G(nu))^(1/2) by (30); the free\n"
+                   "    surface N -> 0 is x -> infinity, truncated at X.  deta/dx = -1/(dpsi/deta) scales each rate.\n    "),
+    "height": ("d/deta of the height states (psi = ln N, u, phi, q), with w = (exp(psi)/G(nu))^(1/2) by (30);\n"
+               "    y is (4, m), returns (4, m)."),
+}
+JAC_DOCS = {
+    "overburden": "Jacobian d rhs_overburden/d y, shape (4, 4, m); eta and u do not enter (zero columns).",
+    "height": ("Jacobian d rhs_height/d y, shape (4, 4, m).\n\n"
+               "    psi enters through N = exp(psi) and w; u does not enter (a zero column).\n    "),
+}
+#: what row 0 of each formulation's boundary conditions fixes
+FIRST_AT_WALL = {"overburden": "eta(0) = 0", "height": "psi(0) = ln N0 (N0 = m cos(alpha), (27) integrated)"}
+
+
 def _bc_functions(form, V):
     res, Ja, Jb, ya, yb = V.bc[form]
     names = S.STATE_NAMES[form]
@@ -226,9 +248,7 @@ def _bc_functions(form, V):
         needed = _needed(exprs)
         keep = needed | {f"{names[2]}_a"}
         lines = _unpack([s.name for s in ya], keep, "ya") + _unpack([s.name for s in yb], keep, "yb")
-        lines += _param_lines(needed)
-        lines += [f"    nu = NU_M * expit({names[2]}_a)", f"    z = expit(-{names[2]}_a)"]
-        lines += _chi_call(needed)
+        lines += _prologue(needed, f"{names[2]}_a")
         tmp, outs = _block(exprs)
         return lines + tmp, outs
 
@@ -236,14 +256,16 @@ def _bc_functions(form, V):
     lines, outs = body(res)
     f1 = [f"def bc_{form}(ya, yb, p, closure):",
           f'    """Boundary residuals (4,) of the {form} system; ya, yb are ({doc_state}) at the ends.\n\n'
-          '    Row 0 fixes the first state at the wall, row 1 is u - slip (49), row 2 q - energy flux (50),\n'
-          '    row 3 q at the top (41).\n    """']
+          f'    Row 0 is {FIRST_AT_WALL[form]}.\n'
+          '    Row 1 is u - slip (49) and row 2 q - energy flux (50), both at the wall state with\n'
+          f'    {W_OF_STATES[form]}; row 3 is q at the top (41).\n    """']
     f1 += lines
     f1 += [f"    return numpy.array([{', '.join(f'{o} + 0.0' for o in outs)}])"]
     flat = [Ja[i, j] for i in range(4) for j in range(4)] + [Jb[i, j] for i in range(4) for j in range(4)]
     lines, outs = body(flat)
     f2 = [f"def bc_jac_{form}(ya, yb, p, closure):",
-          f'    """d bc/d ya and d bc/d yb, each (4, 4), of the {form} system."""']
+          f'    """d bc/d ya and d bc/d yb, each (4, 4), of the {form} system.\n\n'
+          f'    Through the wall state\'s w: {W_OF_STATES[form]}.\n    """']
     f2 += lines
     f2 += ["    dya = numpy.zeros((4, 4))", "    dyb = numpy.zeros((4, 4))"]
     for k, o in enumerate(outs):
@@ -260,8 +282,7 @@ def _tuple_function(signature, doc, exprs, shape_of, indent="    "):
     needed = _needed(exprs)
     args = {a.strip() for a in signature[signature.index("(") + 1:-1].split(",")}
     lines = [f"def {signature}:", doc]
-    lines += _param_lines(needed - args)
-    lines += _chi_call(needed)
+    lines += _prologue(needed, given=args)
     tmp, outs = _block(exprs)
     lines += tmp
     lines.append(f"    shape = numpy.broadcast({shape_of}).shape")
@@ -273,16 +294,15 @@ def _tuple_function(signature, doc, exprs, shape_of, indent="    "):
 # ---------------------------------------------------------------------------
 # Modules
 # ---------------------------------------------------------------------------
-def system_module(cg_flux: bool) -> str:
-    """The generated module of the system with (``cg_flux``) or without the concentration-gradient flux:
-    the local rates and both first-order systems with their Jacobians (the only parts the flux changes)."""
-    V = S.build_system(cg_flux)
-    name = SYSTEM_MODULES[cg_flux]
-    what = ("The model of §4 " + ("with" if cg_flux else "without") + " the concentration-gradient term of the "
-            "energy flux (11), from\nsymbolic/{constitutive.py, wall.py, system.py}: local rates, both systems and "
-            "their Jacobians.\nchi, chi', chi'' come from ``closure``, a ``chi_<name>`` module of this package.")
-    parts = ["\n".join([banner(name, what), "import numpy", "from scipy.special import expit", "",
-                        f"CG_FLUX = {cg_flux!r}", f"NU_M = {float(NU_M)!r}", "", "", ""])]
+def system_module() -> str:
+    """The generated system: the local rates and both first-order systems with their Jacobians,
+    written in the coefficients, for either flux option (the parameter ``cg_flux``)."""
+    V = S.build_factored()
+    what = ("The model of §4, from symbolic/{constitutive.py, wall.py, system.py}: local rates, both systems\n"
+            "and their Jacobians, written in the coefficients of ``coefficients.py`` (each evaluated once per\n"
+            "node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),\n"
+            "as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.")
+    parts = []
     order = ("nu_eta", "w_eta", "u_eta", "q_eta", "psi_eta", "production", "dissipation")
     parts.append(_tuple_function(
         "local_rates(nu, z, w, q, p, closure)",
@@ -293,28 +313,73 @@ def system_module(cg_flux: bool) -> str:
     for form in ("overburden", "height"):
         names = S.STATE_NAMES[form]
         indep = S.INDEPENDENT[form]
-        doc = f"d/d{indep} of the {form} states ({', '.join(names)}); y is (4, m), returns (4, m)."
-        parts.append(_array_function(f"rhs_{form}", f"{indep}, y, p, closure", doc, names, V.rhs[form],
+        parts.append(_array_function(f"rhs_{form}", f"{indep}, y, p, closure", RHS_DOCS[form], names, V.rhs[form],
                                      f"{indep}, phi"))
         parts.append("\n\n")
-        doc = f"Jacobian d rhs_{form}/d y, shape (4, 4, m)."
-        parts.append(_array_function(f"jac_{form}", f"{indep}, y, p, closure", doc, names, V.jac[form],
+        parts.append(_array_function(f"jac_{form}", f"{indep}, y, p, closure", JAC_DOCS[form], names, V.jac[form],
                                      f"{indep}, phi", jac=True))
         parts.append("\n\n")
-    return "".join(parts).rstrip() + "\n"
+    body = "".join(parts).rstrip() + "\n"
+    return banner("system", what) + _imports(body) + body
+
+
+def _imports(body: str) -> str:
+    """The import lines (and NU_M) that the generated ``body`` uses, then two blank lines."""
+    lines = ["", "import numpy"]
+    if "expit(" in body:
+        lines.append("from scipy.special import expit")
+    used = [n for n in ("coefficients", "coefficients_at_phi", "values", "values_at_phi")
+            if re.search(rf"\b{n}\(", body)]
+    if used:
+        lines += ["", f"from .coefficients import {', '.join(used)}"]
+    if "NU_M" in body:
+        lines += ["", f"NU_M = {float(NU_M)!r}"]
+    return "\n".join(lines) + "\n\n\n"
 
 
 def coefficients_module() -> str:
-    """The coefficients F0..F3, k3, G and their nu-derivatives (no flux option enters them)."""
-    V = S.build_system(False)
-    what = ("The functions F0..F3 (34)-(37) as derived, k3 = nu F0 F3, G = nu F0 and their nu-derivatives,\n"
-            "from symbolic/constitutive.py.  chi, chi' come from ``closure``, a ``chi_<name>`` module.")
-    return "\n".join([banner("coefficients", what), "import numpy", "", "",
-                      _tuple_function(
-                          "coefficients(nu, z, r, mu, closure)",
-                          '    """chi, F0..F3, k3 = nu F0 F3, G = nu F0, dG/dnu and dF_i/dnu at (nu, z = 1 - nu/nu_m).'
-                          '\n\n    Order as ``COEFFICIENT_NAMES`` in ``bvp_chute._generated``; (34)-(37) as derived.'
-                          '\n    """', V.coefficients, "nu, z")]).rstrip() + "\n"
+    """The coefficients: chi, F0..F3, k3, G, k_cg (``values``) and, with them, the nu-derivatives the
+    Jacobians need (``coefficients``)."""
+    defs = S.build_factored().definitions
+    what = ("The functions of nu the model is written in, as derived from symbolic/constitutive.py:\n"
+            "F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficient k_cg of (11)\n"
+            "(K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''\n"
+            "come from ``closure``, a ``chi_<name>`` module.")
+    derivs = [n for n in S.COEFFICIENT_NAMES if n not in S.VALUE_NAMES]
+    chis = ("chi", "chi1", "chi2")
+
+    def body(names):
+        exprs = [defs[n] for n in names]
+        needed = _needed(exprs)
+        k = max(i for i, n in enumerate(chis) if n in needed)
+        tmp, outs = _block(exprs)
+        return [f"    {', '.join(chis[:k + 1])}, = closure.chi{k}(nu, z)"] + tmp, outs
+
+    # plain tuples: every coefficient varies with nu, so each is already an array shaped like nu
+    # (broadcasting here would cost more than the arithmetic on the meshes solve_bvp uses)
+    ret = "    return ({},)"
+    vlines, vouts = body(S.VALUE_NAMES)
+    dlines, douts = body(derivs)
+    by_name = dict(zip(derivs, douts))
+    lines = [banner("coefficients", what), "import numpy", "from scipy.special import expit", "",
+             f"NU_M = {float(NU_M)!r}", "", "",
+             "def values(nu, z, r, mu, closure):",
+             '    """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``\n'
+             '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived.  Each varies with nu, so each is\n'
+             '    an array shaped like nu (a scalar for a scalar nu); not broadcast against z.\n    """']
+    lines += vlines + [ret.format(", ".join(vouts)), "", ""]
+    lines += ["def coefficients(nu, z, r, mu, closure):",
+              '    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives."""',
+              f"    {', '.join(S.VALUE_NAMES)} = values(nu, z, r, mu, closure)"]
+    lines += dlines + [ret.format(", ".join(n if n in S.VALUE_NAMES else by_name[n] for n in S.COEFFICIENT_NAMES))]
+    ir, imu = S.PARAM_NAMES.index("r"), S.PARAM_NAMES.index("mu")
+    for fn, what_ in (("values", "the coefficients without derivatives"), ("coefficients", "all the coefficients")):
+        lines += ["", "", f"def {fn}_at_phi(phi, p, closure):",
+                  f'    """nu, z = 1 - nu/nu_m and {what_} at the state phi = ln(nu/(nu_m - nu)),\n'
+                  '    with r and mu taken from the parameter vector p (order ``PARAM_NAMES``)."""',
+                  "    nu, z = NU_M * expit(phi), expit(-phi)",
+                  f"    return nu, z, {fn}(nu, z, p[{ir}], p[{imu}], closure)"]
+    return "\n".join(lines) + "\n"
 
 
 def chi_module(name: str) -> str:
@@ -341,15 +406,13 @@ def chi_module(name: str) -> str:
 def wall_module() -> str:
     """wall_constants (45), (46), (48); slip (49) and energy_flux (50) as derived."""
     inputs, outputs = S.wall_constants()
-    V = S.build_system(False)
+    V = S.build_factored()
     what = ("The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46), (48), the\n"
             "derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of\n"
             "both formulations (no flux option enters them).")
     args = ", ".join(s.name for s in inputs)
     tmp, outs = _block(outputs)
-    lines = [banner("wall", what), "import numpy", "from scipy.special import expit", "",
-             f"NU_M = {float(NU_M)!r}", "", "",
-             f"def wall_constants({args}):",
+    lines = [f"def wall_constants({args}):",
              '    """sin(theta), G1 (45), C_w (48) and G2 = g2a + g2b B(nu) (46), as derived.\n\n'
              "    prefactor_d = 1 gives G2's prefactor sigma_0/d (derived), 0 sigma_0/sigma (printed (46));\n"
              "    length_d = 1 puts d/sigma_0 beside B (B15), 0 sigma/sigma_0 ((16), (46)).\n"
@@ -373,7 +436,8 @@ def wall_module() -> str:
     for form in ("overburden", "height"):
         lines += ["", ""]
         lines.append(_bc_functions(form, V).rstrip())
-    return "\n".join(lines) + "\n"
+    body = "\n".join(lines) + "\n"
+    return banner("wall", what) + _imports(body) + body
 
 
 def init_module() -> str:
@@ -388,10 +452,9 @@ def init_module() -> str:
         f"INDEPENDENT = {S.INDEPENDENT!r}",
         f"PARAM_NAMES = {S.PARAM_NAMES!r}",
         f"COEFFICIENT_NAMES = {S.COEFFICIENT_NAMES!r}",
+        f"VALUE_NAMES = {S.VALUE_NAMES!r}",
         "#: radial distribution -> where it comes from; module chi_<name>",
         f"RADIAL_DISTRIBUTIONS = {closures!r}",
-        "#: concentration-gradient flux on/off -> system module",
-        f"SYSTEM_MODULES = {SYSTEM_MODULES!r}",
         "#: B(nu) = b0 (1 + b1 nu chi + b2/(nu chi)) for each grouping of (17)",
         f"B_READINGS = {b_read!r}",
         "#: what multiplies B in (1 + B l), and G2's prefactor",
@@ -415,9 +478,9 @@ def module_text(name: str) -> str:
         return wall_module()
     if name == "coefficients":
         return coefficients_module()
-    if name.startswith("chi_"):
-        return chi_module(name[len("chi_"):])
-    return system_module({v: k for k, v in SYSTEM_MODULES.items()}[name])
+    if name == "system":
+        return system_module()
+    return chi_module(name[len("chi_"):])
 
 
 def generate(out_dir: Path | str = DEFAULT_OUT, verbose: bool = False, force: bool = False) -> list[Path]:

@@ -34,6 +34,7 @@ x, eta_s = sp.symbols("x eta")
 eta, u, phi, q, psi = sp.symbols("eta u phi q psi", real=True)
 tan_a, cos_a, N0 = sp.symbols("tan_a cos_a N0", positive=True)
 G1, C_w, g2a, g2b = sp.symbols("G1 C_w g2a g2b", real=True)
+cg_flux = sp.Symbol("cg_flux", nonnegative=True)     # 1: keep the concentration-gradient flux of (11), 0: drop it
 b0, b1, b2 = Wl.b0, Wl.b1, Wl.b2
 
 #: The one ordered tuple of state names per formulation.  Index 0 is the "other"
@@ -44,11 +45,16 @@ STATE_NAMES = {
 }
 INDEPENDENT = {"overburden": "x", "height": "eta"}
 #: Parameters of the generated system, in order.
-PARAM_NAMES = ("tan_a", "cos_a", "N0", "r", "mu", "G1", "C_w", "g2a", "g2b", "b0", "b1", "b2")
-PARAMS = (tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2)
-#: Outputs of the coefficient function, in order.
+PARAM_NAMES = ("tan_a", "cos_a", "N0", "r", "mu", "G1", "C_w", "g2a", "g2b", "b0", "b1", "b2", "cg_flux")
+PARAMS = (tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2, cg_flux)
+#: Outputs of the coefficient function, in order: the functions of nu the generated system,
+#: its Jacobian and the wall conditions are written in (:func:`build_factored`).
 COEFFICIENT_NAMES = ("chi", "F0", "F1", "F2", "F3", "k3", "G", "dG_dnu",
-                     "dF0_dnu", "dF1_dnu", "dF2_dnu", "dF3_dnu")
+                     "dF0_dnu", "dF1_dnu", "dF2_dnu", "dF3_dnu",
+                     "dchi_dnu", "d2G_dnu2", "k_cg", "dk_cg_dnu")
+#: the coefficients without derivatives (what the systems and the wall residuals need; their
+#: Jacobians need the rest), evaluated alone where no Jacobian is wanted
+VALUE_NAMES = ("chi", "F0", "F1", "F2", "F3", "k3", "G", "dG_dnu", "k_cg")
 
 #: The two systems: without the concentration-gradient flux (the paper's §4) and with it.
 FLUX_OPTIONS = (False, True)
@@ -92,32 +98,31 @@ class System:
     wall_flux: sp.Expr           # K_w/N_w (derived (50))
 
 
-@lru_cache(maxsize=None)
-def build_system(cg_flux: bool = False) -> System:
-    """Derive the system for one flux option (the paper's §4 drops the flux: ``cg_flux=False``)."""
-    red = C.reduce_laws()
-    sub = {}
-    F0, F1, F2, F3, k3 = red.F0, red.F1, red.F2, red.F3, red.k3
-    G = nu * F0
-    Gp = d_dnu(G)
-    coeffs = (chi, F0, F1, F2, F3, k3, G, Gp, d_dnu(F0), d_dnu(F1), d_dnu(F2), d_dnu(F3))
+def _derive(G, Gp, F1, F2, K_law, q_unit, d_phi, B_nu, tidy=lambda e: e):
+    """The local relations, both systems, their Jacobians and the boundary conditions, from
+    the functions of nu they are written in.
 
-    # local balance: solve (27)+(30) and (11) for nu' and w' given K = q N
+    G = nu F0 (30), Gp = dG/dnu, F1, F2 (35), (36), the energy-flux law ``K_law`` (11) in
+    (w, w_p = w', nu_p = nu', nu) and ``B_nu`` (17) are either the derived expressions
+    (:func:`build_system`) or opaque symbols (:func:`build_factored`); ``d_phi`` is the
+    matching derivative in phi.  ``q_unit`` is the energy flux the law must equal (q N).
+    ``tidy`` rewrites each local rate before the systems are formed from it (the factored
+    rates are short enough to factor; the written-out ones are left as they come).
+    """
     w = sp.Symbol("w", positive=True)
     N = sp.Symbol("N", positive=True)
     nup, wp = sp.symbols("nu_p w_p")
-    K_law = red.K_hat if cg_flux else red.K_hat - red.K_cg
-    K_law = K_law.subs(sub).subs({C.W: w, C.DW: wp, C.DNU: nup})
-    # both relations are linear in (nu', w'); solve by Cramer's rule, keeping the
-    # factored coefficients (sp.solve would expand them into long polynomials)
-    rows = [Gp * w**2 * nup + 2 * G * w * wp + nu * cos_a, K_law - q * N]
+    # local balance: solve (27)+(30) and (11) for nu' and w' given K = q N; both relations
+    # are linear in (nu', w'); solve by Cramer's rule, keeping the factored coefficients
+    # (sp.solve would expand them into long polynomials)
+    rows = [Gp * w**2 * nup + 2 * G * w * wp + nu * cos_a, K_law - q_unit * N]
     A, rhs_vec = sp.linear_eq_to_matrix([sp.expand(e, mul=False, power_base=False) for e in rows],
                                         [nup, wp])
     A = A.applyfunc(sp.factor_terms)
     det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
     nu_eta = ((rhs_vec[0] * A[1, 1] - A[0, 1] * rhs_vec[1]) / det).subs(N, G * w**2)
     w_eta = ((A[0, 0] * rhs_vec[1] - rhs_vec[0] * A[1, 0]) / det).subs(N, G * w**2)
-    for e, v in ((rows[0], None), (rows[1], None)):
+    for e in rows:
         chk = sp.simplify(e.subs({nup: nu_eta, wp: w_eta, N: G * w**2}))
         if chk != 0:
             raise RuntimeError(f"local solve failed: residual {chk}")
@@ -128,8 +133,9 @@ def build_system(cg_flux: bool = False) -> System:
     psi_eta = -nu * cos_a / (G * w**2)                      # (27) / N
     q_eta = (prod - eps) / (G * w**2) - q * psi_eta
     phi_eta = nu_eta / (nu * z)
-    local = dict(nu_eta=nu_eta, w_eta=w_eta, u_eta=u_eta, q_eta=q_eta, psi_eta=psi_eta,
-                 phi_eta=phi_eta, production=prod, dissipation=eps)
+    local = {k: tidy(v) for k, v in dict(nu_eta=nu_eta, w_eta=w_eta, u_eta=u_eta, q_eta=q_eta, psi_eta=psi_eta,
+                                         phi_eta=phi_eta, production=prod, dissipation=eps).items()}
+    nu_eta, w_eta, u_eta, q_eta, psi_eta, phi_eta, prod, eps = local.values()
 
     # systems: substitute w from (30)
     w_height = sp.sqrt(sp.exp(psi) / G)
@@ -144,7 +150,7 @@ def build_system(cg_flux: bool = False) -> System:
         J = sp.zeros(4, 4)
         for i, e in enumerate(exprs):
             for j, s in enumerate(states[form]):
-                J[i, j] = d_dphi(e) if s is phi else sp.diff(e, s)
+                J[i, j] = d_phi(e) if s is phi else sp.diff(e, s)
         jac[form] = J
 
     # wall: slip (49) and energy flux (50) as derived, with G1, G2 generic
@@ -155,7 +161,6 @@ def build_system(cg_flux: bool = False) -> System:
     S_generic = Wl.omega * nu * w * (G1s * Wl.u_w + G2s * Wl.DU)
     slip = sp.solve(sp.Eq(S_generic.subs({Wl.omega: om, Wl.DU: Wl.tan_a * Nh / (F1 * w)}),
                           Wl.tan_a * Nh), Wl.u_w)[0]
-    B_nu = Wl.B_of_nu()
     slip = slip.subs(Nh, G * w**2).subs({G1s: G1, G2s: g2a + g2b * B_nu, Wl.tan_a: tan_a})
     # K_w / N_w from the derived (50); check it is tan(alpha) u_w - (3/2) C_w w with the
     # derived C_w of (48), then use C_w as a parameter of the generated code
@@ -180,13 +185,94 @@ def build_system(cg_flux: bool = False) -> System:
         Jb = sp.zeros(4, 4)
         for i, e in enumerate(res):
             for j in range(4):
-                # the wall node's nu, z, chi belong to phi_a (d_dphi); phi_b enters, if at
+                # the wall node's nu, z, chi belong to phi_a (d_phi); phi_b enters, if at
                 # all, explicitly
-                Ja[i, j] = d_dphi(e) + sp.diff(e, ya[2]) if j == 2 else sp.diff(e, ya[j])
+                Ja[i, j] = d_phi(e) + sp.diff(e, ya[2]) if j == 2 else sp.diff(e, ya[j])
                 Jb[i, j] = sp.diff(e, yb[j])
         bcs[form] = (res, Ja, Jb, ya, yb)
-    return System(cg_flux=cg_flux, coefficients=coeffs, local=local, rhs=rhs, jac=jac, bc=bcs,
-                  slip=slip, wall_flux=wall_flux)
+    return dict(local=local, rhs=rhs, jac=jac, bc=bcs, slip=slip, wall_flux=wall_flux)
+
+
+@lru_cache(maxsize=None)
+def build_system(cg_flux: bool = False) -> System:
+    """Derive the system for one flux option (the paper's §4 drops the flux: ``cg_flux=False``),
+    written out in (nu, z, chi, chi', chi'')."""
+    red = C.reduce_laws()
+    F0, F1, F2, F3, k3 = red.F0, red.F1, red.F2, red.F3, red.k3
+    G = nu * F0
+    Gp = d_dnu(G)
+    coeffs = (chi, F0, F1, F2, F3, k3, G, Gp, d_dnu(F0), d_dnu(F1), d_dnu(F2), d_dnu(F3))
+    w = sp.Symbol("w", positive=True)
+    nup, wp = sp.symbols("nu_p w_p")
+    K_law = red.K_hat if cg_flux else red.K_hat - red.K_cg
+    K_law = K_law.subs({C.W: w, C.DW: wp, C.DNU: nup})
+    d = _derive(G, Gp, F1, F2, K_law, q, d_dphi, Wl.B_of_nu())
+    return System(cg_flux=cg_flux, coefficients=coeffs, **d)
+
+
+#: the coefficients as opaque symbols, by name (the generated code's names)
+_POSITIVE = ("F0", "F1", "F3", "k3", "G", "dG_dnu")       # positive on (0, nu_m); F2, k_cg >= 0 for r <= 1
+COEFFICIENT_SYMBOLS = {n: (chi if n == "chi" else sp.Symbol(n, positive=True) if n in _POSITIVE
+                           else sp.Symbol(n, real=True)) for n in COEFFICIENT_NAMES}
+
+
+@dataclass(frozen=True)
+class Factored:
+    """The model written in the coefficients (COEFFICIENT_NAMES) as opaque functions of nu.
+
+    ``definitions`` gives each coefficient as derived (in nu, z, chi, chi', chi'', r, mu);
+    ``local``, ``rhs``, ``jac``, ``bc``, ``slip``, ``wall_flux`` are those of :class:`System`
+    with G, dG/dnu, F1, F2, k3, k_cg, chi (and, in the Jacobians, their nu-derivatives) left
+    as symbols, and the flux option as the parameter ``cg_flux`` (0 or 1) multiplying the
+    concentration-gradient term: one system serves both options, and each coefficient is
+    evaluated once per node.  Substituting ``definitions`` gives :func:`build_system` again.
+    """
+
+    definitions: dict            # name -> expression, order COEFFICIENT_NAMES
+    local: dict
+    rhs: dict
+    jac: dict
+    bc: dict
+    slip: sp.Expr
+    wall_flux: sp.Expr
+
+
+@lru_cache(maxsize=None)
+def build_factored() -> Factored:
+    """Derive the model in terms of the coefficient functions (both flux options at once)."""
+    red = C.reduce_laws()
+    c = COEFFICIENT_SYMBOLS
+    F0, F1, F2, F3 = red.F0, red.F1, red.F2, red.F3
+    G = nu * F0
+    W, DW, DNU = C.W, C.DW, C.DNU
+    k_cg = sp.factor(red.K_cg / (W**3 * DNU))
+    if not {W, DW, DNU}.isdisjoint(k_cg.free_symbols):
+        raise RuntimeError(f"the concentration-gradient flux is not k_cg(nu) w^3 nu': k_cg = {k_cg}")
+    # (11) as K = -k3 w^2 w' + k_cg w^3 nu', with k3 = nu F0 F3 (38): check, then use symbols
+    for e in (red.k3 - G * F3, red.K_hat - red.K_cg + red.k3 * W**2 * DW):
+        if sp.simplify(e) != 0:
+            raise RuntimeError(f"the energy-flux law (11) is not of the assumed form: residual {sp.simplify(e)}")
+    definitions = dict(zip(COEFFICIENT_NAMES, (
+        chi, F0, F1, F2, F3, red.k3, G, d_dnu(G), d_dnu(F0), d_dnu(F1), d_dnu(F2), d_dnu(F3),
+        chi1, d_dnu(d_dnu(G)), k_cg, d_dnu(k_cg))))
+    # d/dnu of each coefficient symbol that the system or the wall conditions contain
+    deriv = {c["chi"]: c["dchi_dnu"], c["G"]: c["dG_dnu"], c["dG_dnu"]: c["d2G_dnu2"],
+             c["F0"]: c["dF0_dnu"], c["F1"]: c["dF1_dnu"], c["F2"]: c["dF2_dnu"], c["F3"]: c["dF3_dnu"],
+             c["k3"]: c["dG_dnu"] * c["F3"] + c["G"] * c["dF3_dnu"], c["k_cg"]: c["dk_cg_dnu"]}
+
+    def d_phi(e):
+        opaque = e.free_symbols & set(c.values())
+        if not opaque <= set(deriv):
+            raise RuntimeError(f"no nu-derivative for {sorted(map(str, opaque - set(deriv)))}")
+        d = sp.diff(e, nu) - sp.diff(e, z) / NU_M + sum((sp.diff(e, s) * deriv[s] for s in opaque), sp.S.Zero)
+        return nu * z * d
+
+    w = sp.Symbol("w", positive=True)
+    nup, wp = sp.symbols("nu_p w_p")
+    K_law = -c["k3"] * w**2 * wp + cg_flux * c["k_cg"] * w**3 * nup
+    B_nu = Wl.B_of_nu()
+    d = _derive(c["G"], c["dG_dnu"], c["F1"], c["F2"], K_law, q, d_phi, B_nu, tidy=sp.factor)
+    return Factored(definitions=definitions, **d)
 
 
 @lru_cache(maxsize=None)

@@ -8,8 +8,9 @@
   times the value's cancellation condition number (1 where nothing cancels; see §2).
 * Every analytic Jacobian equals central finite differences of the generated function.
 
-A "variant" below is a system module (with or without the concentration-gradient flux)
-used with one closure module (a radial distribution), as the solver uses them.
+A "variant" below is the system with or without the concentration-gradient flux (the
+parameter ``cg_flux`` = 1 or 0 of the one generated system) used with one closure module (a
+radial distribution), as the solver uses them.
 """
 from __future__ import annotations
 
@@ -43,11 +44,12 @@ FD_STEP = 1e-6
 
 
 class _Bound:
-    """The generated functions of one variant (its system module, the coefficients, the wall's
-    boundary conditions) with one closure bound, called like them minus ``closure``."""
+    """The generated functions of one variant (the system, the coefficients, the wall's boundary
+    conditions) with one closure bound, called like them minus ``closure``; ``cg_flux`` is the
+    variant's flux option, which ``random_params`` puts into p."""
 
-    def __init__(self, modules, closure):
-        self.modules, self.closure = modules, closure
+    def __init__(self, modules, closure, cg_flux):
+        self.modules, self.closure, self.cg_flux = modules, closure, cg_flux
 
     def __getattr__(self, name):
         for m in self.modules:
@@ -58,9 +60,8 @@ class _Bound:
 
 def _module(name):
     rd, cg = VARIANTS[name]
-    mods = [importlib.import_module(f"bvp_chute._generated.{m}")
-            for m in (gen.SYSTEM_MODULES[cg], "coefficients", "wall")]
-    return _Bound(mods, importlib.import_module(f"bvp_chute._generated.chi_{rd}"))
+    mods = [importlib.import_module(f"bvp_chute._generated.{m}") for m in ("system", "coefficients", "wall")]
+    return _Bound(mods, importlib.import_module(f"bvp_chute._generated.chi_{rd}"), cg)
 
 
 # ---------------------------------------------------------------------------
@@ -121,7 +122,7 @@ here = pathlib.Path.cwd().resolve()
 assert pathlib.Path(symbolic.__file__).resolve().parent == here / "symbolic", symbolic.__file__
 out = pathlib.Path(sys.argv[1])
 out.mkdir(parents=True)
-(out / "system.py").write_text(cg.system_module(False))
+(out / "system.py").write_text(cg.system_module())
 (out / "coefficients.py").write_text(cg.coefficients_module())
 (out / "wall.py").write_text(cg.wall_module())
 (out / "chi_ma_ahmadi.py").write_text(cg.chi_module("ma_ahmadi"))
@@ -154,22 +155,17 @@ def test_edited_input_changes_regeneration(tmp_path):
     out = tmp_path / "out"
     _regenerate_from(copy, out)
 
-    new = (out / "system.py").read_text()
-    committed = (GEN_DIR / "system.py").read_text()
-    assert new != committed
+    # beta_0 enters F1, F3, k3, k_cg: the coefficients' code changes, not only the hash
+    new = (out / "coefficients.py").read_text()
+    committed = (GEN_DIR / "coefficients.py").read_text()
     assert _hash_line(new) != _hash_line(committed)
-    # the code itself changed, not only the hash
     assert _without_hash(new) != _without_hash(committed)
-    # wall.py: the wall constants do not use beta_0 (same code), the slip (49) does (through F1)
-    new_wall = (out / "wall.py").read_text()
-    committed_wall = (GEN_DIR / "wall.py").read_text()
-    assert _hash_line(new_wall) != _hash_line(committed_wall)
-
-    def function(text, name):
-        body = text[text.index(f"def {name}("):]
-        return body[:body.find("\ndef ", 1)]
-    assert function(new_wall, "wall_constants") == function(committed_wall, "wall_constants")
-    assert function(new_wall, "slip") != function(committed_wall, "slip")
+    # the system and the wall conditions are written in the coefficients: their hashes change
+    # (their inputs did), their code does not
+    for name in ("system.py", "wall.py"):
+        new, committed = (out / name).read_text(), (GEN_DIR / name).read_text()
+        assert _hash_line(new) != _hash_line(committed), name
+        assert _without_hash(new) == _without_hash(committed), name
     # a closure does not depend on constitutive.py (beyond nu_m): untouched
     assert (out / "chi_ma_ahmadi.py").read_text() == (GEN_DIR / "chi_ma_ahmadi.py").read_text()
 
@@ -275,7 +271,8 @@ class Reference:
         self.fns = {}
         order = ("nu_eta", "w_eta", "u_eta", "q_eta", "psi_eta", "production", "dissipation")
         w = sp.Symbol("w", positive=True)
-        self._add("coefficients", (C.r, C.mu), V.coefficients)
+        defs = S.build_factored().definitions
+        self._add("coefficients", (C.r, C.mu), [defs[n] for n in gen.COEFFICIENT_NAMES])
         self._add("local", (w, S.q) + S.PARAMS, [V.local[k] for k in order])
         indep = {"overburden": S.x, "height": S.eta_s}
         states = {"overburden": (S.eta, S.u, S.phi, S.q), "height": (S.psi, S.u, S.phi, S.q)}
@@ -337,8 +334,9 @@ def reference(name) -> Reference:
 # ---------------------------------------------------------------------------
 # random points
 # ---------------------------------------------------------------------------
-def random_params(rng):
-    """A parameter vector p (order PARAM_NAMES) with physically built wall constants."""
+def random_params(rng, cg_flux=False):
+    """A parameter vector p (order PARAM_NAMES) with physically built wall constants and the
+    flux option ``cg_flux``."""
     tan_a = rng.uniform(0.2, 0.9)
     cos_a = 1.0 / np.sqrt(1.0 + tan_a**2)
     N0 = rng.uniform(0.5, 40.0)
@@ -350,7 +348,7 @@ def random_params(rng):
     _, G1, C_w, g2a, g2b = gen_wall.wall_constants(s_hat, d_hat, rng.uniform(0.5, 1.0), rng.uniform(0, 0.5),
                                                    f_w, float(rng.integers(2)), float(rng.integers(2)))
     b0, b1, b2 = list(gen.B_READINGS.values())[rng.integers(len(gen.B_READINGS))]
-    p = np.array([tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2], dtype=float)
+    p = np.array([tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2, float(cg_flux)], dtype=float)
     assert len(p) == len(gen.PARAM_NAMES)
     return p
 
@@ -425,7 +423,7 @@ def test_coefficients_match_sympy(name, rng):
 def test_local_rates_match_sympy(name, rng):
     mod, ref = _module(name), reference(name)
     for _ in range(2):
-        p = random_params(rng)
+        p = random_params(rng, mod.cg_flux)
         nu = random_nu(rng, 4)
         z = 1.0 - nu / NU_M
         w = rng.uniform(0.05, 3.0, nu.size)
@@ -452,7 +450,7 @@ def test_system_and_boundary_conditions_match_sympy(name, form, rng):
     mod, ref = _module(name), reference(name)
     rhs, jac = getattr(mod, f"rhs_{form}"), getattr(mod, f"jac_{form}")
     for _ in range(2):
-        p = random_params(rng)
+        p = random_params(rng, mod.cg_flux)
         t, y = random_states(rng, form, 3)
         got_f, got_J = rhs(t, y, p), jac(t, y, p)
         assert got_f.shape == (4, 3) and got_J.shape == (4, 4, 3)
@@ -462,7 +460,7 @@ def test_system_and_boundary_conditions_match_sympy(name, form, rng):
             _agrees(ref, ("jac", form), args, got_J[:, :, k], f"{name}.jac_{form} at {y[:, k]}")
     bc, bc_jac = getattr(mod, f"bc_{form}"), getattr(mod, f"bc_jac_{form}")
     for _ in range(3):
-        p = random_params(rng)
+        p = random_params(rng, mod.cg_flux)
         _, ya = random_states(rng, form, 1)
         _, yb = random_states(rng, form, 1)
         ya, yb = ya[:, 0], yb[:, 0]
@@ -578,45 +576,42 @@ def central_differences(f, y, scale):
 
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("name", VARIANT_NAMES)
-def test_jacobian_matches_finite_differences(name, form, rng):
+def test_jacobians_match_finite_differences(name, form, rng):
+    """d rhs/d y at random states, then d bc/d (ya, yb) at random end states, against central
+    differences of the generated rhs and bc."""
     mod = _module(name)
+    checks = []           # (analytic, finite differences, column scales, label)
     rhs, jac = getattr(mod, f"rhs_{form}"), getattr(mod, f"jac_{form}")
     for _ in range(3):
-        p = random_params(rng)
+        p = random_params(rng, mod.cg_flux)
         t, y = random_states(rng, form, 6)
-        J = jac(t, y, p)
         scale = np.maximum(1.0, np.abs(y))           # (4, m)
-        J_fd = central_differences(lambda yy: rhs(t, yy, p), y, scale)
-        for k in range(y.shape[1]):
-            assert_jacobian(J[:, :, k], J_fd[:, :, k], scale[:, k], f"{name}.jac_{form} at y={y[:, k]}")
-
-
-@pytest.mark.parametrize("form", FORMS)
-@pytest.mark.parametrize("name", VARIANT_NAMES)
-def test_bc_jacobian_matches_finite_differences(name, form, rng):
-    mod = _module(name)
+        J, J_fd = jac(t, y, p), central_differences(lambda yy: rhs(t, yy, p), y, scale)
+        checks += [(J[:, :, k], J_fd[:, :, k], scale[:, k], f"{name}.jac_{form} at y={y[:, k]}")
+                   for k in range(y.shape[1])]
     bc, bc_jac = getattr(mod, f"bc_{form}"), getattr(mod, f"bc_jac_{form}")
     for _ in range(6):
-        p = random_params(rng)
-        _, ya = random_states(rng, form, 1)
-        _, yb = random_states(rng, form, 1)
-        y = np.concatenate([ya[:, 0], yb[:, 0]])
-        dya, dyb = bc_jac(y[:4], y[4:], p)
+        p = random_params(rng, mod.cg_flux)
+        y = np.concatenate([random_states(rng, form, 1)[1][:, 0], random_states(rng, form, 1)[1][:, 0]])
         scale = np.maximum(1.0, np.abs(y))
-        J_fd = central_differences(lambda yy: bc(yy[:4], yy[4:], p), y, scale)
-        assert_jacobian(np.hstack([dya, dyb]), J_fd, scale, f"{name}.bc_jac_{form} at ya={y[:4]}, yb={y[4:]}")
+        checks.append((np.hstack(bc_jac(y[:4], y[4:], p)), central_differences(lambda yy: bc(yy[:4], yy[4:], p),
+                                                                                 y, scale),
+                       scale, f"{name}.bc_jac_{form} at ya={y[:4]}, yb={y[4:]}"))
+    for J, J_fd, scale, label in checks:
+        assert_jacobian(J, J_fd, scale, label)
 
 
 @pytest.mark.parametrize("name", VARIANT_NAMES)
 def test_coefficient_derivatives_match_finite_differences(name, rng):
-    """dG/dnu and dF_i/dnu against central differences of G and F_i.
+    """Each nu-derivative among the coefficients against central differences of its function.
 
     Mixed norm: |FD - d| <= 1e-6 (|d| + |F|/l), l = min(nu, nu_m - nu) the distance to
     the nearest singular end, on which F varies.
     """
     mod = _module(name)
     names = list(gen.COEFFICIENT_NAMES)
-    pairs = [("G", "dG_dnu")] + [(f"F{i}", f"dF{i}_dnu") for i in range(4)]
+    pairs = [("G", "dG_dnu"), ("dG_dnu", "d2G_dnu2"), ("chi", "dchi_dnu"), ("k_cg", "dk_cg_dnu")] + [
+        (f"F{i}", f"dF{i}_dnu") for i in range(4)]
     nu = random_nu(rng, 10)
     ell = np.minimum(nu, NU_M - nu)
     h = FD_STEP * ell

@@ -19,6 +19,7 @@ import pytest
 
 import bvp_chute
 from bvp_chute import ModelOptions, coefficients, wall_constants
+from bvp_chute.solve.problem import Problem
 
 NU_M = 0.644
 RD = ("ma_ahmadi", "carnahan_starling", "lun_savage")
@@ -180,8 +181,9 @@ def test_model_options_variant_names():
         "lun_savage_cgflux"
     for rd in RD:
         assert bvp_chute.model.closure_module(rd).NAME == rd
-    for cg in (False, True):
-        assert bvp_chute.model.system_module(cg).CG_FLUX is cg
+    for cg in (False, True):      # one generated system; the flux option is its parameter cg_flux
+        sc = bvp_chute.BUILTIN["fig9"].with_(model=ModelOptions(concentration_gradient_flux=cg))
+        assert Problem.from_scene(sc).params.cg_flux == float(cg)
 
 
 # ---------------------------------------------------------------------------

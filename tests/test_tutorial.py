@@ -3,6 +3,9 @@
 The blocks run once (module fixture) in a temporary working directory with stdout captured;
 the tests then check the tutorial's answers on the namespace it leaves, and that every
 number its prose quotes is in what it printed.
+
+Slow (about 40 s: three multiplicity searches and a branch through a fold): ``python -m pytest
+-m slow`` runs it with the other studies.
 """
 from __future__ import annotations
 
@@ -14,6 +17,8 @@ import time
 from pathlib import Path
 
 import pytest
+
+pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIAL = ROOT / "docs" / "tutorial.md"

@@ -3,16 +3,15 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 37d360a9e20eb0525ad43eb355adce064575b1a80f3a896add6285833e19d1f6
+# INPUT_HASH: 7bba29dcc401ace1f7dd8c20a2875f21c2e8cf9d77d554a7c60412f847798d26
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}
-PARAM_NAMES = ('tan_a', 'cos_a', 'N0', 'r', 'mu', 'G1', 'C_w', 'g2a', 'g2b', 'b0', 'b1', 'b2')
-COEFFICIENT_NAMES = ('chi', 'F0', 'F1', 'F2', 'F3', 'k3', 'G', 'dG_dnu', 'dF0_dnu', 'dF1_dnu', 'dF2_dnu', 'dF3_dnu')
+PARAM_NAMES = ('tan_a', 'cos_a', 'N0', 'r', 'mu', 'G1', 'C_w', 'g2a', 'g2b', 'b0', 'b1', 'b2', 'cg_flux')
+COEFFICIENT_NAMES = ('chi', 'F0', 'F1', 'F2', 'F3', 'k3', 'G', 'dG_dnu', 'dF0_dnu', 'dF1_dnu', 'dF2_dnu', 'dF3_dnu', 'dchi_dnu', 'd2G_dnu2', 'k_cg', 'dk_cg_dnu')
+VALUE_NAMES = ('chi', 'F0', 'F1', 'F2', 'F3', 'k3', 'G', 'dG_dnu', 'k_cg')
 #: radial distribution -> where it comes from; module chi_<name>
 RADIAL_DISTRIBUTIONS = {'ma_ahmadi': 'equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644', 'carnahan_starling': 'Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3', 'lun_savage': 'Lun & Savage (1986), (1 - nu/nu_m)^(-2.5 nu_m)'}
-#: concentration-gradient flux on/off -> system module
-SYSTEM_MODULES = {False: 'system', True: 'system_cgflux'}
 #: B(nu) = b0 (1 + b1 nu chi + b2/(nu chi)) for each grouping of (17)
 B_READINGS = {'linear': (0.18512012242326525, 0.625, 0.0), 'inverse': (0.18512012242326525, 0.0, 0.625), 'sqrt2_up': (0.3702402448465305, 0.625, 0.0)}
 #: what multiplies B in (1 + B l), and G2's prefactor

@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 2cf77bfa836c894b8e8d6fc06420dfe72cb98585b6978d600ad0bbd726698e0b
+# INPUT_HASH: 98be85c0e331387d133b1595fabf5162066b58b1a1b9936c2ac9643eda434417
 
 import numpy
 

@@ -4,12 +4,11 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: 6aace0f8556adaeecfd01786f4010f4bfe3430872f012f049c29282a4e92e660
+# INPUT_HASH: 212f04e32e08de0fb53dd7b36f676d9ecca34d54e3e702670b6363a46971a1d5
 
 import numpy
-from scipy.special import expit
 
-NU_M = 0.644
+from .coefficients import coefficients_at_phi, values, values_at_phi
 
 
 def wall_constants(s_hat, d_hat, r_w, mu_w, f_w, prefactor_d, length_d):
@@ -39,18 +38,16 @@ def slip(nu, z, w, p, closure):
 
     u_w = (2 w/(3 G1)) [1 - 3 nu F0 G2/(2 F1)] tan(alpha), G2 = g2a + g2b B(nu).
     """
-    tan_a, _, _, r, mu, G1, _, g2a, g2b, b0, b1, b2 = p
-    chi, = closure.chi0(nu, z)
-    t0 = chi*nu
-    t1 = chi**2*nu**2
+    tan_a, _, _, r, mu, G1, _, g2a, g2b, b0, b1, b2, _ = p
+    chi, _, F1, _, _, _, G, _, _ = values(nu, z, r, mu, closure)
     shape = numpy.broadcast(nu, z, w).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in ((2/2559)*tan_a*w*(-250000*t0*(b0*g2b*(b1*t0 + b2/(chi*nu) + 1) + g2a)*(8*t0 + (r + 1)*(2*mu - r + 1) + 2) + 136480*t0 + 519477*t1 + 42650)/(G1*(160*t0 + 609*t1 + 50)),))
+    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (tan_a*w*(2/3 - G*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1)/G1,))
 
 
 def energy_flux(u, w, p):
     """The fluctuation-energy flux into the flow at the wall per unit normal stress, q(0) = K/N of
     (50) as derived: tan(alpha) u - (3/2) C_w w; a 1-tuple."""
-    tan_a, _, _, _, _, _, C_w, _, _, _, _, _ = p
+    tan_a, _, _, _, _, _, C_w, _, _, _, _, _, _ = p
     shape = numpy.broadcast(u, w).shape
     return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (-3/2*C_w*w + tan_a*u,))
 
@@ -58,65 +55,45 @@ def energy_flux(u, w, p):
 def bc_overburden(ya, yb, p, closure):
     """Boundary residuals (4,) of the overburden system; ya, yb are (eta, u, phi, q) at the ends.
 
-    Row 0 fixes the first state at the wall, row 1 is u - slip (49), row 2 q - energy flux (50),
-    row 3 q at the top (41).
+    Row 0 is eta(0) = 0.
+    Row 1 is u - slip (49) and row 2 q - energy flux (50), both at the wall state with
+    w = (N0 exp(-x)/G(nu))^(1/2), as N = N0 exp(-x); row 3 is q at the top (41).
     """
     eta_a, u_a, phi_a, q_a = ya
     _, _, _, q_b = yb
-    tan_a, _, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2 = p
-    nu = NU_M * expit(phi_a)
-    z = expit(-phi_a)
-    chi, = closure.chi0(nu, z)
-    t0 = numpy.sqrt(nu)
-    t1 = chi*nu
-    t2 = (8*t1 + (r + 1)*(2*mu - r + 1) + 2)**(-1.0)
-    t3 = numpy.sqrt(t2)
-    t4 = chi**2
-    t5 = nu**(-1.0)
-    t6 = 1.7320508075688773*numpy.sqrt(N0)
-    return numpy.array([eta_a + 0.0, u_a - 2/2559*t0*t6*tan_a*(136480*chi*t2 - 250000*chi*(b0*g2b*(b1*t1 + b2*t5/chi + 1) + g2a) + 519477*nu*t2*t4 + 42650*t2*t5)/(G1*t3*(609*nu**2*t4 + 160*t1 + 50)) + 0.0, (3/2)*C_w*t3*t6/t0 + q_a - tan_a*u_a + 0.0, q_b + 0.0])
+    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    nu, z, (chi, _, F1, _, _, _, G, _, _) = values_at_phi(phi_a, p, closure)
+    t0 = numpy.sqrt(G)
+    t1 = numpy.sqrt(N0)
+    t2 = t1/t0
+    t3 = tan_a/G1
+    return numpy.array([eta_a + 0.0, -2/3*t2*t3 + u_a + t0*t1*t3*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1 + 0.0, (3/2)*C_w*t2 + q_a - tan_a*u_a + 0.0, q_b + 0.0])
 
 
 def bc_jac_overburden(ya, yb, p, closure):
-    """d bc/d ya and d bc/d yb, each (4, 4), of the overburden system."""
+    """d bc/d ya and d bc/d yb, each (4, 4), of the overburden system.
+
+    Through the wall state's w: w = (N0 exp(-x)/G(nu))^(1/2), as N = N0 exp(-x).
+    """
     _, _, phi_a, _ = ya
-    tan_a, _, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2 = p
-    nu = NU_M * expit(phi_a)
-    z = expit(-phi_a)
-    chi, chi1, = closure.chi1(nu, z)
-    t0 = chi*nu
-    t1 = chi**2
-    t2 = nu**2
-    t3 = t1*t2
-    t4 = (160*t0 + 609*t3 + 50)**(-1.0)
-    t5 = 8*t0 + (r + 1)*(2*mu - r + 1) + 2
-    t6 = t5**(-1.0)
-    t7 = numpy.sqrt(t6)
-    t8 = numpy.sqrt(nu)
-    t9 = t8**(-1.0)
-    t10 = b1*chi
-    t11 = nu**(-1.0)
-    t12 = b2/chi
-    t13 = b0*g2b
-    t14 = t13*(nu*t10 + t11*t12 + 1)
-    t15 = 250000*chi
-    t16 = chi*t6
-    t17 = 42650*t6
-    t18 = 519477*t1*t6
-    t19 = nu*t18 + t11*t17 - t15*(g2a + t14) + 136480*t16
-    t20 = t4*(609*t0 + 80)
-    t21 = 4*t8
-    t22 = t2**(-1.0)
-    t23 = t5**(-2.0)
-    t24 = 2*t8
-    t25 = 1.7320508075688773*numpy.sqrt(N0)*nu*z
+    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    nu, z, (chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _) = coefficients_at_phi(phi_a, p, closure)
+    t0 = b1*chi
+    t1 = b2/chi
+    t2 = F1**(-1.0)
+    t3 = numpy.sqrt(G)
+    t4 = b0*g2b
+    t5 = t2*t3*t4
+    t6 = nu**(-1.0)
+    t7 = g2a + t4*(nu*t0 + t1*t6 + 1)
+    t8 = numpy.sqrt(N0)*nu*z
     dya = numpy.zeros((4, 4))
     dyb = numpy.zeros((4, 4))
     dya[0, 0] = 1
     dya[1, 1] = 1
-    dya[1, 2] = -1/2559*t25*t4*tan_a*(-chi*t19*t20*t21 + chi1*t21*(519477*chi*nu*t6 - 125000*chi*t13*(b1*nu - b2*t11/t1) - 125000*g2a - nu*t19*t20 + 2*nu*t19*t6 - 545920*t0*t23 - 125000*t14 - 2077908*t23*t3 - 170600*t23 + 68240*t6) + 8*t16*t19*t8 + t19*t9 - t24*(4155816*chi**3*nu*t23 + 341200*chi*t11*t23 + 1091840*t1*t23 + t13*t15*(t10 - t12*t22) + t17*t22 - t18))/(G1*t7)
+    dya[1, 2] = t8*tan_a*((1/6)*dG_dnu*(3*t2*t7 + 2/G)/t3 + dchi_dnu*t5*(b1*nu - b2*t6/chi**2) + t5*(t0 - t1/nu**2) - dF1_dnu*t3*t7/F1**2)/G1
     dya[2, 1] = -tan_a
-    dya[2, 2] = -3*C_w*t25*t7*(chi1*t24*t6 + 2*t16*t9 + (1/4)/nu**(3/2))
+    dya[2, 2] = -3/4*C_w*dG_dnu*t8/G**(3/2)
     dya[2, 3] = 1
     dyb[3, 3] = 1
     return dya, dyb
@@ -125,71 +102,51 @@ def bc_jac_overburden(ya, yb, p, closure):
 def bc_height(ya, yb, p, closure):
     """Boundary residuals (4,) of the height system; ya, yb are (psi, u, phi, q) at the ends.
 
-    Row 0 fixes the first state at the wall, row 1 is u - slip (49), row 2 q - energy flux (50),
-    row 3 q at the top (41).
+    Row 0 is psi(0) = ln N0 (N0 = m cos(alpha), (27) integrated).
+    Row 1 is u - slip (49) and row 2 q - energy flux (50), both at the wall state with
+    w = (exp(psi)/G(nu))^(1/2), psi = ln N; row 3 is q at the top (41).
     """
     psi_a, u_a, phi_a, q_a = ya
     _, _, _, q_b = yb
-    tan_a, _, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2 = p
-    nu = NU_M * expit(phi_a)
-    z = expit(-phi_a)
-    chi, = closure.chi0(nu, z)
-    t0 = numpy.sqrt(nu)
-    t1 = chi*nu
-    t2 = (8*t1 + (r + 1)*(2*mu - r + 1) + 2)**(-1.0)
-    t3 = numpy.sqrt(t2)
-    t4 = chi**2
-    t5 = nu**(-1.0)
-    t6 = 1.7320508075688773*numpy.exp((1/2)*psi_a)
-    return numpy.array([psi_a - numpy.log(N0) + 0.0, u_a - 2/2559*t0*t6*tan_a*(136480*chi*t2 - 250000*chi*(b0*g2b*(b1*t1 + b2*t5/chi + 1) + g2a) + 519477*nu*t2*t4 + 42650*t2*t5)/(G1*t3*(609*nu**2*t4 + 160*t1 + 50)) + 0.0, (3/2)*C_w*t3*t6/t0 + q_a - tan_a*u_a + 0.0, q_b + 0.0])
+    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    nu, z, (chi, _, F1, _, _, _, G, _, _) = values_at_phi(phi_a, p, closure)
+    t0 = numpy.sqrt(G)
+    t1 = numpy.exp((1/2)*psi_a)
+    t2 = t1/t0
+    t3 = tan_a/G1
+    return numpy.array([psi_a - numpy.log(N0) + 0.0, -2/3*t2*t3 + u_a + t0*t1*t3*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1 + 0.0, (3/2)*C_w*t2 + q_a - tan_a*u_a + 0.0, q_b + 0.0])
 
 
 def bc_jac_height(ya, yb, p, closure):
-    """d bc/d ya and d bc/d yb, each (4, 4), of the height system."""
+    """d bc/d ya and d bc/d yb, each (4, 4), of the height system.
+
+    Through the wall state's w: w = (exp(psi)/G(nu))^(1/2), psi = ln N.
+    """
     psi_a, _, phi_a, _ = ya
-    tan_a, _, _, r, mu, G1, C_w, g2a, g2b, b0, b1, b2 = p
-    nu = NU_M * expit(phi_a)
-    z = expit(-phi_a)
-    chi, chi1, = closure.chi1(nu, z)
-    t0 = b1*chi
-    t1 = nu**(-1.0)
-    t2 = b2/chi
-    t3 = b0*g2b
-    t4 = t3*(nu*t0 + t1*t2 + 1)
-    t5 = 250000*chi
-    t6 = chi*nu
-    t7 = 8*t6 + (r + 1)*(2*mu - r + 1) + 2
-    t8 = t7**(-1.0)
-    t9 = chi*t8
-    t10 = 42650*t8
-    t11 = chi**2
-    t12 = 519477*t11*t8
-    t13 = nu*t12 + t1*t10 - t5*(g2a + t4) + 136480*t9
-    t14 = numpy.sqrt(nu)
-    t15 = t13*t14
-    t16 = nu**2
-    t17 = t11*t16
-    t18 = (609*t17 + 160*t6 + 50)**(-1.0)
-    t19 = numpy.sqrt(t8)
-    t20 = 1.7320508075688773*numpy.exp((1/2)*psi_a)
-    t21 = (1/2559)*t18*t20*tan_a/(G1*t19)
-    t22 = t14**(-1.0)
-    t23 = t18*(609*t6 + 80)
-    t24 = 4*t14
-    t25 = t16**(-1.0)
-    t26 = t7**(-2.0)
-    t27 = 2*t14
-    t28 = nu*z
-    t29 = C_w*t19*t20
+    tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    nu, z, (chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _) = coefficients_at_phi(phi_a, p, closure)
+    t0 = numpy.sqrt(G)
+    t1 = t0**(-1.0)
+    t2 = F1**(-1.0)
+    t3 = b1*chi
+    t4 = nu**(-1.0)
+    t5 = b2/chi
+    t6 = b0*g2b
+    t7 = g2a + t6*(nu*t3 + t4*t5 + 1)
+    t8 = numpy.exp((1/2)*psi_a)
+    t9 = t8*tan_a/G1
+    t10 = t0*t2*t6
+    t11 = nu*z
+    t12 = (3/4)*C_w*t8
     dya = numpy.zeros((4, 4))
     dyb = numpy.zeros((4, 4))
     dya[0, 0] = 1
-    dya[1, 0] = -t15*t21
+    dya[1, 0] = (1/6)*t9*(3*t0*t2*t7 - 2*t1)
     dya[1, 1] = 1
-    dya[1, 2] = -t21*t28*(-chi*t13*t23*t24 + chi1*t24*(519477*chi*nu*t8 - 125000*chi*t3*(b1*nu - b2*t1/t11) - 125000*g2a - nu*t13*t23 + 2*nu*t13*t8 - 2077908*t17*t26 - 545920*t26*t6 - 170600*t26 - 125000*t4 + 68240*t8) + t13*t22 + 8*t15*t9 - t27*(4155816*chi**3*nu*t26 + 341200*chi*t1*t26 + t10*t25 + 1091840*t11*t26 - t12 + t3*t5*(t0 - t2*t25)))
-    dya[2, 0] = (3/4)*t22*t29
+    dya[1, 2] = t11*t9*((1/6)*dG_dnu*t1*(3*t2*t7 + 2/G) + dchi_dnu*t10*(b1*nu - b2*t4/chi**2) + t10*(t3 - t5/nu**2) - dF1_dnu*t0*t7/F1**2)
+    dya[2, 0] = t1*t12
     dya[2, 1] = -tan_a
-    dya[2, 2] = -3*t28*t29*(chi1*t27*t8 + 2*t22*t9 + (1/4)/nu**(3/2))
+    dya[2, 2] = -dG_dnu*t11*t12/G**(3/2)
     dya[2, 3] = 1
     dyb[3, 3] = 1
     return dya, dyb

@@ -33,12 +33,6 @@ def closure_module(radial_distribution: str):
     return importlib.import_module(f"{gen.__name__}.chi_{radial_distribution}")
 
 
-@lru_cache(maxsize=None)
-def system_module(concentration_gradient_flux: bool):
-    """The generated system with or without the concentration-gradient flux of (11)."""
-    return importlib.import_module(f"{gen.__name__}.{gen.SYSTEM_MODULES[bool(concentration_gradient_flux)]}")
-
-
 def nu_z_from_phi(phi):
     """nu and z = 1 - nu/nu_m from phi = ln(nu/(nu_m - nu)), without cancellation."""
     phi = np.asarray(phi, dtype=float)
@@ -77,9 +71,17 @@ def coefficients(nu, r, mu=0.0, model=None) -> dict:
     Returns
     -------
     dict
-        Keys ``COEFFICIENT_NAMES``; arrays shaped like ``nu``.
+        Keys ``COEFFICIENT_NAMES`` (``dchi_dnu``, ``d2G_dnu2`` and the concentration-gradient
+        coefficient ``k_cg`` of (11) with ``dk_cg_dnu`` besides the above); arrays shaped like ``nu``.
     """
     rd = "ma_ahmadi" if model is None else model.radial_distribution
     a = check_nu(nu)
-    vals = _coefficients.coefficients(a, 1.0 - a / NU_M, float(r), float(mu), closure_module(rd))
-    return dict(zip(COEFFICIENT_NAMES, vals))
+    return coefficient_dict(a, 1.0 - a / NU_M, float(r), float(mu), closure_module(rd))
+
+
+def coefficient_dict(nu, z, r, mu, closure) -> dict:
+    """The generated coefficients at (nu, z) with ``closure``, by name, each broadcast to nu's shape
+    (the generated function returns what its arithmetic gives: a constant stays a scalar)."""
+    shape = np.broadcast(nu, z).shape
+    vals = _coefficients.coefficients(nu, z, r, mu, closure)
+    return {n: np.broadcast_to(np.asarray(v, dtype=float), shape) for n, v in zip(COEFFICIENT_NAMES, vals)}

@@ -14,10 +14,9 @@ from dataclasses import astuple, dataclass, make_dataclass
 import numpy as np
 
 from .. import _generated as gen
-from .._generated import coefficients as gen_coefficients
+from .._generated import system as gen_system
 from .._generated import wall as gen_wall
-from ..model import (COEFFICIENT_NAMES, NU_M, Scene, WallConstants, closure_module, nu_z_from_phi, system_module,
-                     wall_constants)
+from ..model import NU_M, Scene, WallConstants, closure_module, coefficient_dict, nu_z_from_phi, wall_constants
 
 
 def _params_class():
@@ -48,8 +47,10 @@ class Problem:
     params : Params
     p : ndarray
         ``params.vector()``, as the generated functions take it.
-    closure, system : module
-        The generated closure (chi) and system modules of the scene's model.
+    closure : module
+        The generated closure (chi) of the scene's model.  The generated system serves both
+        flux options: ``params.cg_flux`` is 1 if the scene keeps the concentration-gradient
+        flux of (11), else 0.
     """
 
     scene: Scene
@@ -59,7 +60,6 @@ class Problem:
     params: Params
     p: np.ndarray
     closure: object
-    system: object
 
     @classmethod
     def from_scene(cls, scene: Scene, holdup: float | None = None) -> "Problem":
@@ -70,10 +70,10 @@ class Problem:
         wc = wall_constants(scene.s_hat, scene.d_hat, scene.r_w, scene.mu_w, scene.model)
         N0 = m * math.cos(a)
         prm = Params(tan_a=math.tan(a), cos_a=math.cos(a), N0=N0, r=scene.r, mu=scene.mu, G1=wc.G1, C_w=wc.C_w,
-                     g2a=wc.g2a, g2b=wc.g2b, b0=wc.b0, b1=wc.b1, b2=wc.b2)
+                     g2a=wc.g2a, g2b=wc.g2b, b0=wc.b0, b1=wc.b1, b2=wc.b2,
+                     cg_flux=1.0 if scene.model.concentration_gradient_flux else 0.0)
         return cls(scene=scene, holdup=m, N0=N0, wall=wc, params=prm, p=prm.vector(),
-                   closure=closure_module(scene.model.radial_distribution),
-                   system=system_module(scene.model.concentration_gradient_flux))
+                   closure=closure_module(scene.model.radial_distribution))
 
     def __reduce__(self):
         """Pickled as its scene and holdup (the generated modules are rebound on unpickling), so that
@@ -83,7 +83,7 @@ class Problem:
     # -- the generated system, bound to this problem -------------------------
     def generated(self, formulation: str):
         """(rhs, jac, bc, bc_jac) of ``formulation`` as generated: each takes (..., p, closure)."""
-        s = self.system
+        s = gen_system
         return (getattr(s, f"rhs_{formulation}"), getattr(s, f"jac_{formulation}"),
                 getattr(gen_wall, f"bc_{formulation}"), getattr(gen_wall, f"bc_jac_{formulation}"))
 
@@ -98,19 +98,17 @@ class Problem:
     def coefficients(self, phi):
         """(nu, z, dict of COEFFICIENT_NAMES) at phi = ln(nu/(nu_m - nu))."""
         nu, z = nu_z_from_phi(phi)
-        vals = gen_coefficients.coefficients(nu, z, self.scene.r, self.scene.mu, self.closure)
-        return nu, z, dict(zip(COEFFICIENT_NAMES, vals))
+        return nu, z, coefficient_dict(nu, z, self.scene.r, self.scene.mu, self.closure)
 
     def coefficients_nu(self, nu):
         """dict of COEFFICIENT_NAMES at nu in [0, nu_m) (nu = 0 allowed: the dilute limits)."""
         nu = np.asarray(nu, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):       # 1/nu terms at nu = 0 are not used there
-            vals = gen_coefficients.coefficients(nu, 1.0 - nu / NU_M, self.scene.r, self.scene.mu, self.closure)
-        return dict(zip(COEFFICIENT_NAMES, vals))
+            return coefficient_dict(nu, 1.0 - nu / NU_M, self.scene.r, self.scene.mu, self.closure)
 
     def local_rates(self, nu, z, w, q):
         """d/deta of (nu, w, u, q, psi) and the production and dissipation, (27)-(33)."""
-        return self.system.local_rates(nu, z, w, q, self.p, self.closure)
+        return gen_system.local_rates(nu, z, w, q, self.p, self.closure)
 
     def w_from(self, N, phi):
         """w from (30): w^2 = N/(nu F0(nu))."""
