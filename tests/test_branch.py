@@ -92,6 +92,7 @@ def test_chute_branch_writes_csv_and_plot(tmp_path):
     assert bad.returncode == 2 and "--range" in bad.stderr and "alpha_deg = 20.7" in bad.stderr
 
 
+@pytest.mark.slow          # 4 s: a 24-start search (searches on figure 9 run fast in test_budgets.py, test_reproduce.py)
 def test_multiplicity_search_finds_three_states_for_figure_11():
     """Figure 11's parameters at alpha = 17 deg, holdup 10, printed reading: three distinct
     converged states, two of them flows; the fastest has u_w < 0 and is nonphysical."""
@@ -110,6 +111,7 @@ def test_multiplicity_search_finds_three_states_for_figure_11():
         assert max(st.mass_balance_error, st.momentum_balance_error, st.energy_balance_error) < 1e-8
 
 
+@pytest.mark.slow          # 5 s: `solve --all` end to end is tested fast in test_plots.py
 def test_chute_solve_all_writes_each_state(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", "a",
                         "--reading", "printed"],

@@ -89,9 +89,10 @@ def test_default_budget_bounds_every_corner_and_each_ends_named(fast):
 
 def test_parallel_multiplicity_search_finds_the_serial_states():
     sc = BUILTIN["fig9"]
-    serial = find_all(sc)
+    starts = dict(nu_starts=(0.02, 0.12, 0.45), w_factors=(1.0,))     # three starts, side by side
+    serial = find_all(sc, **starts)
     with executor_for(2) as ex:
-        par = find_all(sc, executor=ex)
+        par = find_all(sc, executor=ex, **starts)
     key = [round(s.state.slip_velocity, 9) for s in serial]
     assert key == [round(s.state.slip_velocity, 9) for s in par]
     assert len(key) >= 1 and all(s.verdict == "flowing" for s in par)

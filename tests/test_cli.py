@@ -218,6 +218,7 @@ def test_scenes_lists_every_figure_and_prints_a_loadable_file(tmp_path):
     assert p.returncode == 0 and "'fig14_mu0.2'" in p.stdout, p.stderr
 
 
+@pytest.mark.slow          # 8 s: the command end to end; the §5 scheme itself is tested fast in test_paper_scheme.py
 def test_crosscheck_command_and_method_paper(tmp_path):
     """`chute crosscheck` and a scene with method = "paper" run both solvers and compare."""
     scene10 = SCENE.replace("holdup = 2.461", "holdup = 6.216")

@@ -402,8 +402,10 @@ def assert_rel(actual, expected, rtol, label, kappa=None):
 # no double-precision evaluation can be relatively accurate to 1e-12, and kappa says by
 # how much.  A printing or CSE error changes a term by its own size and fails anyway.
 # ---------------------------------------------------------------------------
-@pytest.mark.parametrize("name", [n if n == "ma_ahmadi" else pytest.param(n, marks=pytest.mark.slow)
-                                  for n in VARIANT_NAMES])       # the default closure in the fast suite
+@pytest.mark.slow      # 9 s for one closure; the fast suite checks the coefficients through the system, its
+#                        Jacobian and the boundary conditions against the written-out SymPy (below) and their
+#                        derivatives against finite differences (section 3)
+@pytest.mark.parametrize("name", VARIANT_NAMES)
 def test_coefficients_match_sympy(name, rng):
     mod, ref = _module(name), reference(name)
     nu = random_nu(rng, 6)
