@@ -236,6 +236,9 @@ JAC_DOCS = {
     "height": ("Jacobian d rhs_height/d y, shape (4, 4, m).\n\n"
                "    psi enters through N = exp(psi) and w; u does not enter (a zero column).\n    "),
 }
+#: w at the wall (x = 0, eta = 0) in each formulation, said in the boundary conditions' docstrings
+W_AT_WALL = {"overburden": "w_a = (N0/G(nu_a))^(1/2) (x = 0: N = N0)",
+             "height": "w_a = (exp(psi_a)/G(nu_a))^(1/2) (psi_a = ln N0 once row 0 holds)"}
 #: what row 0 of each formulation's boundary conditions fixes
 FIRST_AT_WALL = {"overburden": "eta(0) = 0", "height": "psi(0) = ln N0 (N0 = m cos(alpha), (27) integrated)"}
 
@@ -258,14 +261,14 @@ def _bc_functions(form, V):
           f'    """Boundary residuals (4,) of the {form} system; ya, yb are ({doc_state}) at the ends.\n\n'
           f'    Row 0 is {FIRST_AT_WALL[form]}.\n'
           '    Row 1 is u - slip (49) and row 2 q - energy flux (50), both at the wall state with\n'
-          f'    {W_OF_STATES[form]}; row 3 is q at the top (41).\n    """']
+          f'    {W_AT_WALL[form]}; row 3 is q at the top (41).\n    """']
     f1 += lines
     f1 += [f"    return numpy.array([{', '.join(f'{o} + 0.0' for o in outs)}])"]
     flat = [Ja[i, j] for i in range(4) for j in range(4)] + [Jb[i, j] for i in range(4) for j in range(4)]
     lines, outs = body(flat)
     f2 = [f"def bc_jac_{form}(ya, yb, p, closure):",
           f'    """d bc/d ya and d bc/d yb, each (4, 4), of the {form} system.\n\n'
-          f'    Through the wall state\'s w: {W_OF_STATES[form]}.\n    """']
+          f'    Through the wall state\'s w: {W_AT_WALL[form]}.\n    """']
     f2 += lines
     f2 += ["    dya = numpy.zeros((4, 4))", "    dyb = numpy.zeros((4, 4))"]
     for k, o in enumerate(outs):
@@ -346,31 +349,33 @@ def coefficients_module() -> str:
             "(K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''\n"
             "come from ``closure``, a ``chi_<name>`` module.")
     derivs = [n for n in S.COEFFICIENT_NAMES if n not in S.VALUE_NAMES]
-    chis = ("chi", "chi1", "chi2")
 
     def body(names):
-        exprs = [defs[n] for n in names]
-        needed = _needed(exprs)
-        k = max(i for i, n in enumerate(chis) if n in needed)
-        tmp, outs = _block(exprs)
-        return [f"    {', '.join(chis[:k + 1])}, = closure.chi{k}(nu, z)"] + tmp, outs
+        tmp, outs = _block([defs[n] for n in names])
+        return tmp, outs
 
-    # plain tuples: every coefficient varies with nu, so each is already an array shaped like nu
-    # (broadcasting here would cost more than the arithmetic on the meshes solve_bvp uses)
+    # plain tuples: each coefficient of a registered closure varies with nu, so each is already an
+    # array shaped like nu (broadcasting here would cost more than the arithmetic on the meshes
+    # solve_bvp uses; ``bvp_chute.model.coefficient_dict`` broadcasts for the diagnostics)
     ret = "    return ({},)"
     vlines, vouts = body(S.VALUE_NAMES)
     dlines, douts = body(derivs)
     by_name = dict(zip(derivs, douts))
-    lines = [banner("coefficients", what), "import numpy", "from scipy.special import expit", "",
+    lines = [banner("coefficients", what), "from scipy.special import expit", "",
              f"NU_M = {float(NU_M)!r}", "", "",
              "def values(nu, z, r, mu, closure):",
              '    """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``\n'
-             '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived.  Each varies with nu, so each is\n'
-             '    an array shaped like nu (a scalar for a scalar nu); not broadcast against z.\n    """']
+             '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``)."""',
+             "    chi, chi1, = closure.chi1(nu, z)",
+             "    return values_of(nu, z, r, mu, chi, chi1)", "", "",
+             "def values_of(nu, z, r, mu, chi, chi1):",
+             '    """``values`` from chi and dchi/dnu given: arrays shaped like nu where they vary with it (all of\n'
+             '    them, for every registered closure)."""']
     lines += vlines + [ret.format(", ".join(vouts)), "", ""]
     lines += ["def coefficients(nu, z, r, mu, closure):",
               '    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives."""',
-              f"    {', '.join(S.VALUE_NAMES)} = values(nu, z, r, mu, closure)"]
+              "    chi, chi1, chi2, = closure.chi2(nu, z)",
+              f"    {', '.join(S.VALUE_NAMES)} = values_of(nu, z, r, mu, chi, chi1)"]
     lines += dlines + [ret.format(", ".join(n if n in S.VALUE_NAMES else by_name[n] for n in S.COEFFICIENT_NAMES))]
     ir, imu = S.PARAM_NAMES.index("r"), S.PARAM_NAMES.index("mu")
     for fn, what_ in (("values", "the coefficients without derivatives"), ("coefficients", "all the coefficients")):

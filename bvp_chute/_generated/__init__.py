@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 7bba29dcc401ace1f7dd8c20a2875f21c2e8cf9d77d554a7c60412f847798d26
+# INPUT_HASH: 0ed179628eb5b67424e2bb90889f979ada87bc6fae8706cd9435105f4b25897a
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

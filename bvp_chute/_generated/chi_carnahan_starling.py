@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 98be85c0e331387d133b1595fabf5162066b58b1a1b9936c2ac9643eda434417
+# INPUT_HASH: d37d54d94c10bbf2affc37b165a1aa0a2f3d0fd14d6d0a16874fc79bbbec57dd
 
 import numpy
 

@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 2ecbf0d9107700b4cd71a1dd37acc04f923e1fb528809b521414fd1d1bc2afc4
+# INPUT_HASH: a134877d11a48aca4e686aea6aa0d790a3befbbf34a2a1fb0fc380c84af597a1
 
 import numpy
 

@@ -5,9 +5,8 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: b18fd540f783b28fe7214b0267389241b65d1feb9ff74d7d571c77e042d9bcac
+# INPUT_HASH: 86622528fb7eb91dc75a55d405aedd0d3f1f14f30ca390bb7ca27c81cd6b6b7f
 
-import numpy
 from scipy.special import expit
 
 NU_M = 0.644
@@ -15,10 +14,14 @@ NU_M = 0.644
 
 def values(nu, z, r, mu, closure):
     """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``
-    in ``bvp_chute._generated``; (34)-(38) and (11) as derived.  Each varies with nu, so each is
-    an array shaped like nu (a scalar for a scalar nu); not broadcast against z.
-    """
+    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``)."""
     chi, chi1, = closure.chi1(nu, z)
+    return values_of(nu, z, r, mu, chi, chi1)
+
+
+def values_of(nu, z, r, mu, chi, chi1):
+    """``values`` from chi and dchi/dnu given: arrays shaped like nu where they vary with it (all of
+    them, for every registered closure)."""
     t0 = chi*nu
     t1 = (r + 1)*(2*mu - r + 1)
     t2 = t1 + 2
@@ -33,8 +36,8 @@ def values(nu, z, r, mu, closure):
 
 def coefficients(nu, z, r, mu, closure):
     """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives."""
-    chi, F0, F1, F2, F3, k3, G, dG_dnu, k_cg = values(nu, z, r, mu, closure)
     chi, chi1, chi2, = closure.chi2(nu, z)
+    chi, F0, F1, F2, F3, k3, G, dG_dnu, k_cg = values_of(nu, z, r, mu, chi, chi1)
     t0 = chi1*nu
     t1 = chi*nu
     t2 = 609*t1

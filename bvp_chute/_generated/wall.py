@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: 212f04e32e08de0fb53dd7b36f676d9ecca34d54e3e702670b6363a46971a1d5
+# INPUT_HASH: ce9522b1f073bda5fdf84fcd9924f97d9c1b9d0b4000c4c46664e2f4d922d5ab
 
 import numpy
 
@@ -57,7 +57,7 @@ def bc_overburden(ya, yb, p, closure):
 
     Row 0 is eta(0) = 0.
     Row 1 is u - slip (49) and row 2 q - energy flux (50), both at the wall state with
-    w = (N0 exp(-x)/G(nu))^(1/2), as N = N0 exp(-x); row 3 is q at the top (41).
+    w_a = (N0/G(nu_a))^(1/2) (x = 0: N = N0); row 3 is q at the top (41).
     """
     eta_a, u_a, phi_a, q_a = ya
     _, _, _, q_b = yb
@@ -73,7 +73,7 @@ def bc_overburden(ya, yb, p, closure):
 def bc_jac_overburden(ya, yb, p, closure):
     """d bc/d ya and d bc/d yb, each (4, 4), of the overburden system.
 
-    Through the wall state's w: w = (N0 exp(-x)/G(nu))^(1/2), as N = N0 exp(-x).
+    Through the wall state's w: w_a = (N0/G(nu_a))^(1/2) (x = 0: N = N0).
     """
     _, _, phi_a, _ = ya
     tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
@@ -104,7 +104,7 @@ def bc_height(ya, yb, p, closure):
 
     Row 0 is psi(0) = ln N0 (N0 = m cos(alpha), (27) integrated).
     Row 1 is u - slip (49) and row 2 q - energy flux (50), both at the wall state with
-    w = (exp(psi)/G(nu))^(1/2), psi = ln N; row 3 is q at the top (41).
+    w_a = (exp(psi_a)/G(nu_a))^(1/2) (psi_a = ln N0 once row 0 holds); row 3 is q at the top (41).
     """
     psi_a, u_a, phi_a, q_a = ya
     _, _, _, q_b = yb
@@ -120,7 +120,7 @@ def bc_height(ya, yb, p, closure):
 def bc_jac_height(ya, yb, p, closure):
     """d bc/d ya and d bc/d yb, each (4, 4), of the height system.
 
-    Through the wall state's w: w = (exp(psi)/G(nu))^(1/2), psi = ln N.
+    Through the wall state's w: w_a = (exp(psi_a)/G(nu_a))^(1/2) (psi_a = ln N0 once row 0 holds).
     """
     psi_a, _, phi_a, _ = ya
     tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
