@@ -220,9 +220,6 @@ def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
     return "\n".join(lines) + "\n"
 
 
-#: how each formulation forms w from its states (30), said in the docstrings of its functions
-W_OF_STATES = {"overburden": "w = (N0 exp(-x)/G(nu))^(1/2), as N = N0 exp(-x)",
-               "height": "w = (exp(psi)/G(nu))^(1/2), psi = ln N"}
 #: the docstrings of the two systems (what each formulation is, in the terms of symbolic/system.py)
 RHS_DOCS = {
     "overburden": ("d/dx of the overburden states (eta, u, phi, q); y is (4, m), returns (4, m).\n\n"

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 0ed179628eb5b67424e2bb90889f979ada87bc6fae8706cd9435105f4b25897a
+# INPUT_HASH: 2bc1da4316fb314e18c8dbd1f62a165cbb0c4dcb11f6136f3841459c683f876f
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

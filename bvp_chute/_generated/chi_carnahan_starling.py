@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: d37d54d94c10bbf2affc37b165a1aa0a2f3d0fd14d6d0a16874fc79bbbec57dd
+# INPUT_HASH: 30be796eba0b48a1572c811e908abc742cb9ba182e5a8375d10b3b65ca48bd70
 
 import numpy
 

@@ -3,7 +3,7 @@
 Radial distribution 'lun_savage': Lun & Savage (1986), (1 - nu/nu_m)^(-2.5 nu_m); from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: d9cb8421ac1b34f536a1d8d7a2954df6ba132501ccad7a9c2b9b4615d4c9f461
+# INPUT_HASH: f5c0668b59ae762a6e68de11f7afab3c46151a92e3fe97ac2e201f606e90e9d6
 
 import numpy
 

@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: a134877d11a48aca4e686aea6aa0d790a3befbbf34a2a1fb0fc380c84af597a1
+# INPUT_HASH: fc02e04d38da47611ad2a0ae232f7d05a3ecf04d33687fb0599277a0d4e3ebc0
 
 import numpy
 

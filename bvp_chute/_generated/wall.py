@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: ce9522b1f073bda5fdf84fcd9924f97d9c1b9d0b4000c4c46664e2f4d922d5ab
+# INPUT_HASH: 70673b2adcaff565b9bab91c58279bfd44cec31ee43734ba806e28fb55229374
 
 import numpy
 
