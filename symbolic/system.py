@@ -98,14 +98,14 @@ class System:
     wall_flux: sp.Expr           # K_w/N_w (derived (50))
 
 
-def _derive(G, Gp, F1, F2, K_law, q_unit, d_phi, B_nu, tidy=lambda e: e):
+def _derive(G, Gp, F1, F2, K_law, d_phi, B_nu, tidy=lambda e: e):
     """The local relations, both systems, their Jacobians and the boundary conditions, from
     the functions of nu they are written in.
 
     G = nu F0 (30), Gp = dG/dnu, F1, F2 (35), (36), the energy-flux law ``K_law`` (11) in
     (w, w_p = w', nu_p = nu', nu) and ``B_nu`` (17) are either the derived expressions
     (:func:`build_system`) or opaque symbols (:func:`build_factored`); ``d_phi`` is the
-    matching derivative in phi.  ``q_unit`` is the energy flux the law must equal (q N).
+    matching derivative in phi.  The law must equal the energy flux q N.
     ``tidy`` rewrites each local rate before the systems are formed from it (the factored
     rates are short enough to factor; the written-out ones are left as they come).
     """
@@ -115,7 +115,7 @@ def _derive(G, Gp, F1, F2, K_law, q_unit, d_phi, B_nu, tidy=lambda e: e):
     # local balance: solve (27)+(30) and (11) for nu' and w' given K = q N; both relations
     # are linear in (nu', w'); solve by Cramer's rule, keeping the factored coefficients
     # (sp.solve would expand them into long polynomials)
-    rows = [Gp * w**2 * nup + 2 * G * w * wp + nu * cos_a, K_law - q_unit * N]
+    rows = [Gp * w**2 * nup + 2 * G * w * wp + nu * cos_a, K_law - q * N]
     A, rhs_vec = sp.linear_eq_to_matrix([sp.expand(e, mul=False, power_base=False) for e in rows],
                                         [nup, wp])
     A = A.applyfunc(sp.factor_terms)
@@ -206,7 +206,7 @@ def build_system(cg_flux: bool = False) -> System:
     nup, wp = sp.symbols("nu_p w_p")
     K_law = red.K_hat if cg_flux else red.K_hat - red.K_cg
     K_law = K_law.subs({C.W: w, C.DW: wp, C.DNU: nup})
-    d = _derive(G, Gp, F1, F2, K_law, q, d_dphi, Wl.B_of_nu())
+    d = _derive(G, Gp, F1, F2, K_law, d_dphi, Wl.B_of_nu())
     return System(cg_flux=cg_flux, coefficients=coeffs, **d)
 
 
@@ -271,7 +271,7 @@ def build_factored() -> Factored:
     nup, wp = sp.symbols("nu_p w_p")
     K_law = -c["k3"] * w**2 * wp + cg_flux * c["k_cg"] * w**3 * nup
     B_nu = Wl.B_of_nu()
-    d = _derive(c["G"], c["dG_dnu"], c["F1"], c["F2"], K_law, q, d_phi, B_nu, tidy=sp.factor)
+    d = _derive(c["G"], c["dG_dnu"], c["F1"], c["F2"], K_law, d_phi, B_nu, tidy=sp.factor)
     return Factored(definitions=definitions, **d)
 
 

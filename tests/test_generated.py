@@ -596,9 +596,9 @@ def test_jacobians_match_finite_differences(name, form, rng):
         p = random_params(rng, mod.cg_flux)
         y = np.concatenate([random_states(rng, form, 1)[1][:, 0], random_states(rng, form, 1)[1][:, 0]])
         scale = np.maximum(1.0, np.abs(y))
-        checks.append((np.hstack(bc_jac(y[:4], y[4:], p)), central_differences(lambda yy: bc(yy[:4], yy[4:], p),
-                                                                                 y, scale),
-                       scale, f"{name}.bc_jac_{form} at ya={y[:4]}, yb={y[4:]}"))
+        J = np.hstack(bc_jac(y[:4], y[4:], p))
+        J_fd = central_differences(lambda yy: bc(yy[:4], yy[4:], p), y, scale)
+        checks.append((J, J_fd, scale, f"{name}.bc_jac_{form} at ya={y[:4]}, yb={y[4:]}"))
     for J, J_fd, scale, label in checks:
         assert_jacobian(J, J_fd, scale, label)
 

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 2bc1da4316fb314e18c8dbd1f62a165cbb0c4dcb11f6136f3841459c683f876f
+# INPUT_HASH: 00a97aab76603d71ad02961b8b7e1e35d5ce37293a8ceb6a8c7c6c8d1544ceea
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: c565f4ef5ecc98752c81482611611303e808a3124998efb2474f35fcf34dc269
+# INPUT_HASH: b0d8336a460245fab163944cbab929c0086ffbbc970b7da61ecc235ab0743440
 
 from scipy.special import expit
 

@@ -5,7 +5,7 @@ and their Jacobians, written in the coefficients of ``coefficients.py`` (each ev
 node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),
 as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 0718354bdf73d518400f9df32c0d93696f258a0927bb448c611cd6d1b1fcdbb0
+# INPUT_HASH: 17a17a0cc32b50492052f658b70a34adfa64503fb3b8631fad02a26bf25248f8
 
 import numpy
 

@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: 70673b2adcaff565b9bab91c58279bfd44cec31ee43734ba806e28fb55229374
+# INPUT_HASH: bb3c6e03c4c9361d5b778787d6702932a607c03ea027870685b443e32ea26603
 
 import numpy
 

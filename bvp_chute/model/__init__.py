@@ -10,5 +10,5 @@ from .wall import B_of, WallConstants, check_geometry, sin_theta, wall_constants
 
 __all__ = ["B_of", "COEFFICIENT_NAMES", "CONTINUABLE", "DEFAULT_READING", "FIELDS", "MEANINGS", "ModelOptions",
            "NU_M", "RADIAL_DISTRIBUTIONS", "READINGS", "Reading", "STATE_NAMES", "SWITCHES", "Scene",
-           "UNREADABLE_MISPRINTS", "WallConstants", "check_geometry", "check_nu", "closure_module", "coefficient_dict", "coefficients",
-           "nu_z_from_phi", "phi_from_nu", "sin_theta", "wall_constants"]
+           "UNREADABLE_MISPRINTS", "WallConstants", "check_geometry", "check_nu", "closure_module", "coefficient_dict",
+           "coefficients", "nu_z_from_phi", "phi_from_nu", "sin_theta", "wall_constants"]

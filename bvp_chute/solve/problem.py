@@ -83,8 +83,7 @@ class Problem:
     # -- the generated system, bound to this problem -------------------------
     def generated(self, formulation: str):
         """(rhs, jac, bc, bc_jac) of ``formulation`` as generated: each takes (..., p, closure)."""
-        s = gen_system
-        return (getattr(s, f"rhs_{formulation}"), getattr(s, f"jac_{formulation}"),
+        return (getattr(gen_system, f"rhs_{formulation}"), getattr(gen_system, f"jac_{formulation}"),
                 getattr(gen_wall, f"bc_{formulation}"), getattr(gen_wall, f"bc_jac_{formulation}"))
 
     def functions(self, formulation: str):
