@@ -1,6 +1,7 @@
 """The ``chute`` command: argument parsing and printing; the work is the library's.
 
     chute solve [SCENE] [--out DIR]      profile.csv, summary.json, profile.png
+    chute census SCENE [--holdup M|LO:HI | --height H]   every steady state: states.csv, census.png
     chute check SCENE                    validate only
     chute sweep SCENE --param NAME --values A:B:N [--out DIR]
     chute branch SCENE --param NAME --range A:B [--out DIR]
@@ -33,6 +34,8 @@ import sys
 import warnings
 from dataclasses import replace
 from pathlib import Path
+
+import numpy as np
 
 from .io.progress import Progress
 from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind
@@ -120,6 +123,14 @@ def _parser():
                    "into DIR/state_K/")
     _jobs_flag(s, "with --all, the starts side by side")
     _solver_flags(s)
+    ce = _command(sub, "census", "every steady state of a scene, by shooting from the free surface: at a holdup, "
+                  "over a range of holdups or at a height; writes states.csv, census.png, summary.json", _SCENE)
+    ce.add_argument("--holdup", default=None, metavar="M|LO:HI",
+                    help="one holdup M, or a range LO:HI (default: the scene's holdup or height)")
+    ce.add_argument("--height", type=float, default=None, metavar="H",
+                    help="the states with H(surface_nu) = H (surface_nu: the scene's, default 1e-2)")
+    _reading_flag(ce)
+    _jobs_flag(ce, "the range drawn and the requested holdup side by side")
     c = _command(sub, "check", "validate a scene (file or name) without solving", _SCENE, out=None)
     _reading_flag(c)
     w = _command(sub, "sweep", "solve a scene over a range of one parameter, with warm starts", _SCENE)
@@ -336,6 +347,101 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
         fig.savefig(out / "all_states.png", dpi=130)
         print(f"  wrote {out / 'all_states.png'}")
     return 0 if flows else 1
+
+
+#: the holdups drawn around a single requested holdup m: [min(lo, m/10), max(hi, 2 m)]
+CENSUS_DRAWN = (0.1, 20.0)
+
+
+def _census_task(task):
+    """One census (top level: runs in a worker with --jobs)."""
+    from .solve.census import census
+    scene, kw = task
+    return census(scene, **kw)
+
+
+def _cmd_census(args) -> int:
+    from .io.census import census_figure, census_record, write_states_csv
+    sf = _load(args)
+    sc = sf.scene
+    if args.holdup is not None and args.height is not None:
+        raise _Usage(f"--holdup = {args.holdup!r} and --height = {args.height!r} are both given; allowed: one of them")
+    target, drawn = {}, None
+    if args.holdup is not None:
+        try:
+            parts = [float(v) for v in str(args.holdup).split(":")]
+        except ValueError:
+            raise _Usage(f"--holdup = {args.holdup!r} is not valid; allowed: a number M > 0 or a range LO:HI "
+                         "with 0 < LO < HI") from None
+        if len(parts) not in (1, 2) or not all(math.isfinite(v) and 0 < v <= 1e6 for v in parts) or \
+                (len(parts) == 2 and not parts[0] < parts[1]):
+            raise _Usage(f"--holdup = {args.holdup!r} is not valid; allowed: a number M in (0, 1e6] or a range LO:HI "
+                         "with 0 < LO < HI <= 1e6")
+        target = {"holdup": parts[0] if len(parts) == 1 else tuple(parts)}
+    elif args.height is not None:
+        if not (math.isfinite(args.height) and 0 < args.height <= 1e6):
+            raise _Usage(f"--height = {args.height!r} is not valid; allowed: 0 < height <= 1e6")
+        target = {"height": args.height, "surface_nu": sc.surface_nu}
+    elif sc.holdup is not None:
+        target = {"holdup": sc.holdup}
+    else:
+        target = {"height": sc.height, "surface_nu": sc.surface_nu}
+    if isinstance(target.get("holdup"), float):
+        m = target["holdup"]
+        drawn = {"holdup": (min(CENSUS_DRAWN[0], m / 10.0), max(CENSUS_DRAWN[1], 2.0 * m))}
+    out = _out_dir(args.out)
+    tasks = [(sc, target)] + ([(sc, drawn)] if drawn else [])
+    with executor_for(_jobs(args)) as ex:
+        results = list(imap(_census_task, tasks, ex))
+    tgt = results[0]
+    rng = results[1] if drawn else tgt
+    paths = [write_states_csv(rng.curve, sc.model.label, out / "states.csv")]
+    fig = census_figure(rng, tgt if rng is not tgt or tgt.height is not None else None)
+    fig.savefig(out / "census.png", dpi=130)
+    paths.append(out / "census.png")
+    rec = census_record(tgt, rng)
+    if len(tgt.holdups) == 2 and tgt.height is None:
+        cu = tgt.curve
+        rec["states"] = [{"holdup": float(cu["holdup"][i]), "w_top": float(cu["w_top"][i]),
+                          "slip_velocity": float(cu["slip_velocity"][i]),
+                          "surface_velocity": float(cu["surface_velocity"][i]),
+                          "height": float(cu["height"][i]) if math.isfinite(cu["height"][i]) else None,
+                          "max_nu": float(cu["max_nu"][i]), "class": str(cu["class"][i]), "curve": int(cu["curve"][i])}
+                         for i in range(len(cu["holdup"]))]
+        flowing = any(c == "flowing" for c in cu["class"])
+    else:
+        flowing = any(st.flowing for st in tgt.states)
+    rec.update(run_record(sc, sf.solver, source=sf.source, method="census"))
+    (out / "summary.json").write_text(json.dumps(rec, indent=2, default=jsonable) + "\n")
+    paths.append(out / "summary.json")
+    _Run.result = rec
+    where = (f"holdups {tgt.holdups[0]:g}-{tgt.holdups[1]:g}" if len(tgt.holdups) == 2 and tgt.height is None
+             else f"holdup {tgt.holdups[0]:g}" if tgt.height is None else f"H({tgt.surface_nu:g}) = {tgt.height:g}")
+    if len(tgt.holdups) == 2 and tgt.height is None:
+        cu = tgt.curve
+        counts = {c: int(np.sum(cu["class"] == c)) for c in sorted(set(cu["class"]))} if len(cu["holdup"]) else {}
+        print(f"{sc.name} ({sc.model.label}): {len(cu['holdup'])} steady states on {len(set(cu['curve']))} curve(s) "
+              f"for {where} (" + ", ".join(f"{n} {c}" for c, n in counts.items()) + f"), {len(tgt.folds)} fold(s)")
+        for f in tgt.folds:
+            print(f"  fold at holdup {f.holdup:.10g} (w_top {f.w_top:.4g}, accuracy {f.accuracy:.1e})")
+    else:
+        nflow = sum(st.flowing for st in tgt.states)
+        print(f"{sc.name} ({sc.model.label}): {len(tgt.states)} steady state(s) at {where}, {nflow} flowing")
+        for k, st in enumerate(tgt.states, 1):
+            print(f"  state {k} ({st.verdict}, {st.regime}): w_top {st.w_top:.6g}, holdup {st.holdup:.6g}, slip "
+                  f"{st.slip_velocity:.6g}, surface velocity {st.surface_velocity:.6g}, H(1e-2) {st.height[1e-2]:.6g}, "
+                  f"max nu {st.max_nu:.4g}" + (f"; census and collocation agree to {st.agreement:.1e}"
+                                                if math.isfinite(st.agreement) else "") + (f"; {st.flag}" if st.flag else ""))
+    for line in _wrapped(tgt.certificate):
+        print(line)
+    for p in paths:
+        print(f"  wrote {p}")
+    return 0 if flowing else 1
+
+
+def _wrapped(text, width=100, indent="  "):
+    import textwrap
+    return textwrap.wrap(text, width=width, initial_indent=indent, subsequent_indent=indent + "  ")
 
 
 def _cmd_crosscheck(args) -> int:
@@ -698,7 +804,7 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
-_COMMANDS = {"bench": _cmd_bench, "extremes": _cmd_extremes, "reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
+_COMMANDS = {"census": _cmd_census, "bench": _cmd_bench, "extremes": _cmd_extremes, "reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
              "report": _cmd_report, "crosscheck": _cmd_crosscheck, "branch": _cmd_branch, "plot": _cmd_plot}
 
 

@@ -15,6 +15,10 @@ What is written (``python -m symbolic generate``):
 ``chi_<name>.py``
     One per radial distribution of :mod:`symbolic.closures`: ``chi0``, ``chi1``, ``chi2``
     return chi and its first 0, 1, 2 nu-derivatives.
+``topdown.py``
+    The top-down (census) system of :mod:`symbolic.topdown`: the model in s = ln N integrated from
+    the free surface down, holdup-free; the Jacobian of its core, the wall residual and the
+    free-surface series.
 ``wall.py``
     The wall constants (45), (46), (48), the derived wall conditions ``slip`` (49) and
     ``energy_flux`` (50), and the boundary conditions of both formulations (also written in
@@ -44,6 +48,7 @@ from sympy.printing.numpy import NumPyPrinter
 from . import closures as Cl
 from . import readings as Rd
 from . import system as S
+from . import topdown as TD
 from . import wall as Wl
 from .constitutive import NU_M
 
@@ -51,7 +56,9 @@ HERE = Path(__file__).resolve().parent
 DEFAULT_OUT = HERE.parent / "bvp_chute" / "_generated"
 #: the symbolic sources each kind of module is generated from
 MODEL_SOURCES = ("constitutive.py", "wall.py", "system.py", "codegen.py")
-INDEX_SOURCES = ("readings.py", "closures.py", "wall.py", "system.py", "codegen.py")
+#: the top-down (census) system is generated from these and its own derivation
+TOPDOWN_SOURCES = MODEL_SOURCES + ("topdown.py",)
+INDEX_SOURCES = ("readings.py", "closures.py", "wall.py", "system.py", "topdown.py", "codegen.py")
 
 
 # ---------------------------------------------------------------------------
@@ -95,7 +102,7 @@ def input_hash(module: str) -> str:
         return _digest(module, parts)
     if module == "__init__":
         return _digest(module, _files(INDEX_SOURCES))
-    return _digest(module, _files(MODEL_SOURCES))
+    return _digest(module, _files(TOPDOWN_SOURCES if module == "topdown" else MODEL_SOURCES))
 
 
 def banner(module: str, what: str) -> str:
@@ -106,7 +113,7 @@ def banner(module: str, what: str) -> str:
 
 def module_names() -> list[str]:
     """The generated modules, without ``.py``."""
-    return ["__init__", "wall", "coefficients", "system"] + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS]
+    return ["__init__", "wall", "coefficients", "system", "topdown"] + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS]
 
 
 _HASH_LINE = re.compile(r"^# INPUT_HASH: ([0-9a-f]{64})$", re.M)
@@ -198,8 +205,14 @@ def _prologue(needed, phi=None, given=()):
 
 
 def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
-    """Emit a function returning an array (4,)+shape or (4, 4)+shape."""
-    flat = list(exprs) if not jac else [exprs[i, j] for i in range(4) for j in range(4)]
+    """Emit a function returning an array (n,)+shape, or (k, k)+shape for a Jacobian (``exprs`` a
+    k x k Matrix)."""
+    if jac:
+        k = exprs.shape[0]
+        flat = [exprs[i, j] for i in range(k) for j in range(k)]
+    else:
+        k = len(exprs)
+        flat = list(exprs)
     needed = _needed(flat)
     lines = [f"def {name}({args}):", f'    """{doc}"""']
     lines += _unpack(states, needed | {"phi"}, "y")
@@ -208,14 +221,14 @@ def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
     lines += tmp
     lines.append(f"    shape = numpy.broadcast({shape_of}).shape")
     if jac:
-        lines.append("    out = numpy.zeros((4, 4) + shape)")
-        for k, o in enumerate(outs):
-            if flat[k] != 0:
-                lines.append(f"    out[{k // 4}, {k % 4}] = {o}")
+        lines.append(f"    out = numpy.zeros(({k}, {k}) + shape)")
+        for n, o in enumerate(outs):
+            if flat[n] != 0:
+                lines.append(f"    out[{n // k}, {n % k}] = {o}")
     else:
-        lines.append("    out = numpy.empty((4,) + shape)")
-        for k, o in enumerate(outs):
-            lines.append(f"    out[{k}] = {o}")
+        lines.append(f"    out = numpy.empty(({k},) + shape)")
+        for n, o in enumerate(outs):
+            lines.append(f"    out[{n}] = {o}")
     lines.append("    return out")
     return "\n".join(lines) + "\n"
 
@@ -323,6 +336,64 @@ def system_module() -> str:
     return banner("system", what) + _imports(body) + body
 
 
+def _phi_function(signature, doc, exprs, given):
+    """A function of the state phi (and ``given`` arguments) returning a tuple of ``exprs``."""
+    needed = _needed(exprs)
+    lines = [f"def {signature}:", doc]
+    lines += _prologue(needed, "phi", given=given)
+    tmp, outs = _block(exprs)
+    lines += tmp
+    lines.append(f"    return ({', '.join(outs)},)")
+    return "\n".join(lines) + "\n"
+
+
+def topdown_module() -> str:
+    """The top-down (census) system of :mod:`symbolic.topdown`: its rates in s = ln N, the Jacobian of
+    its core, the wall residual and the free-surface series."""
+    T = TD.build_topdown()
+    ts = TD.top_series()
+    lim, chi0 = TD.dilute_limits()
+    what = ("The steady model from the free surface down, from symbolic/{constitutive.py, wall.py, system.py,\n"
+            "topdown.py}: in s = ln N (N the overburden), states (phi, Qh = K/(N^2 w), zeta, Uh = U/N,\n"
+            "Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with (49) divided by w;\n"
+            "a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the\n"
+            "free-surface start.")
+    names = TD.STATE_NAMES
+    parts = [_array_function(
+        "rhs_topdown", "s, y, p, closure",
+        "d/ds of the top-down states (phi, Qh, zeta, Uh, Vh); y is (5, m), returns (5, m).\n\n"
+        "    s = ln N; Qh = K/(N^2 w); zeta is the depth below the start (d zeta/ds = -d eta/ds), U = N Uh the\n"
+        "    velocity lost from it (dU/ds = -du/ds), V = N^2 Vh = int U dN.  The (phi, Qh) rates contain no\n"
+        "    square root of N/G (w cancels).\n    ",
+        names, T.rhs, "s, phi"), "\n\n"]
+    parts.append(_array_function(
+        "jac_topdown", "s, y, p, closure",
+        "Jacobian of the core: d(dphi/ds, dQh/ds)/d(phi, Qh), shape (2, 2, m).", names, T.jac, "s, phi", jac=True))
+    parts.append("\n\n")
+    parts.append(_phi_function(
+        "wall_residual(s, phi, Qh, p, closure)",
+        '    """r = N Qh - R(nu) and dr/dphi at a wall state (s = ln N, phi, Qh): (50) with (49), divided by w\n'
+        '    (dr/dQh = N)."""',
+        [T.residual, T.dresidual_dphi], given=("s", "phi", "Qh")))
+    parts.append("\n\n")
+    # the free-surface series: dilute limits in (r, mu, chi0), then beta, q1, u1, w2
+    chi0_line = "    chi0 = float(closure.chi0(0.0, 1.0)[0])"
+    lim_syms = [sp.Symbol(n, positive=True) for n in TD.LIMIT_NAMES]
+    series = [ts.beta, ts.q1, ts.u1, ts.w2]
+    exprs = [e.subs(dict(zip(lim_syms, [lim[n] for n in TD.LIMIT_NAMES]))) for e in series]
+    needed = _needed(exprs) - {"chi0"}
+    body = [f"def top_series(p, closure):",
+            '    """The free-surface series (beta, q1, u1, w2): w ~ w_top N^beta (1 + w2 N^2), Qh -> q1,\n'
+            '    U ~ u1 w_top N^(1 + beta) as N -> 0 (w2: without the concentration-gradient flux; beta = 0 then)."""']
+    body += _unpack(S.PARAM_NAMES, needed, "p")
+    body.append(chi0_line)
+    tmp, outs = _block(exprs)
+    body += tmp + [f"    return ({', '.join(outs)},)"]
+    parts.append("\n".join(body) + "\n")
+    text = "".join(parts).rstrip() + "\n"
+    return banner("topdown", what) + _imports(text) + text
+
+
 def _imports(body: str) -> str:
     """The import lines (and NU_M) that the generated ``body`` uses, then two blank lines."""
     lines = ["", "import numpy"]
@@ -394,13 +465,22 @@ def chi_module(name: str) -> str:
     lines = [banner(mod, what), "import numpy", "", f"NAME = {name!r}", f"SOURCE = {cl.source!r}", "", ""]
     for k, exprs in enumerate(((c,), (c, c1), (c, c1, c2))):
         tmp, outs = _block(exprs, prefix="c")
-        lines += [f"def chi{k}(nu, z):",
-                  '    """chi' + ("" if k == 0 else ", dchi/dnu" + ("" if k == 1 else ", d2chi/dnu2"))
-                  + ' at (nu, z); arrays broadcast."""']
+        what_k = "chi" + ("" if k == 0 else ", dchi/dnu" + ("" if k == 1 else ", d2chi/dnu2"))
+        if k == 0:
+            doc = f'    """{what_k} at (nu, z); arrays broadcast."""'
+        else:
+            # the coefficient functions call these at every stage of every solve: no broadcasting
+            # (it costs more than the arithmetic on the arrays the solvers use); each output is an
+            # array shaped like nu wherever it varies with nu
+            doc = f'    """{what_k} at (nu, z); not broadcast (the coefficient functions\' hot path)."""'
+        lines += [f"def chi{k}(nu, z):", doc]
         lines += tmp
-        lines.append("    shape = numpy.broadcast(nu, z).shape")
-        lines.append("    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in "
-                     f"({', '.join(outs)},))")
+        if k == 0:
+            lines.append("    shape = numpy.broadcast(nu, z).shape")
+            lines.append("    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in "
+                         f"({', '.join(outs)},))")
+        else:
+            lines.append(f"    return ({', '.join(outs)},)")
         lines += ["", ""]
     return "\n".join(lines).rstrip() + "\n"
 
@@ -452,6 +532,8 @@ def init_module() -> str:
         banner("__init__", what),
         f"STATE_NAMES = {S.STATE_NAMES!r}",
         f"INDEPENDENT = {S.INDEPENDENT!r}",
+        "#: the states of the top-down (census) system in s = ln N (topdown.py)",
+        f"TOPDOWN_STATE_NAMES = {TD.STATE_NAMES!r}",
         f"PARAM_NAMES = {S.PARAM_NAMES!r}",
         f"COEFFICIENT_NAMES = {S.COEFFICIENT_NAMES!r}",
         f"VALUE_NAMES = {S.VALUE_NAMES!r}",
@@ -482,6 +564,8 @@ def module_text(name: str) -> str:
         return coefficients_module()
     if name == "system":
         return system_module()
+    if name == "topdown":
+        return topdown_module()
     return chi_module(name[len("chi_"):])
 
 

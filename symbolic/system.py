@@ -216,6 +216,21 @@ COEFFICIENT_SYMBOLS = {n: (chi if n == "chi" else sp.Symbol(n, positive=True) if
                            else sp.Symbol(n, real=True)) for n in COEFFICIENT_NAMES}
 
 
+def factored_d_phi(e):
+    """d/d phi of an expression written in the opaque coefficients (COEFFICIENT_SYMBOLS): the chain
+    rule through nu, z = 1 - nu/nu_m and each coefficient's nu-derivative symbol (d nu/d phi = nu z).
+    Refuses a coefficient whose nu-derivative is not among the symbols."""
+    c = COEFFICIENT_SYMBOLS
+    deriv = {c["chi"]: c["dchi_dnu"], c["G"]: c["dG_dnu"], c["dG_dnu"]: c["d2G_dnu2"],
+             c["F0"]: c["dF0_dnu"], c["F1"]: c["dF1_dnu"], c["F2"]: c["dF2_dnu"], c["F3"]: c["dF3_dnu"],
+             c["k3"]: c["dG_dnu"] * c["F3"] + c["G"] * c["dF3_dnu"], c["k_cg"]: c["dk_cg_dnu"]}
+    opaque = e.free_symbols & set(c.values())
+    if not opaque <= set(deriv):
+        raise RuntimeError(f"no nu-derivative for {sorted(map(str, opaque - set(deriv)))}")
+    d = sp.diff(e, nu) - sp.diff(e, z) / NU_M + sum((sp.diff(e, s) * deriv[s] for s in opaque), sp.S.Zero)
+    return nu * z * d
+
+
 @dataclass(frozen=True)
 class Factored:
     """The model written in the coefficients (COEFFICIENT_NAMES) as opaque functions of nu.
@@ -255,23 +270,11 @@ def build_factored() -> Factored:
     definitions = dict(zip(COEFFICIENT_NAMES, (
         chi, F0, F1, F2, F3, red.k3, G, d_dnu(G), d_dnu(F0), d_dnu(F1), d_dnu(F2), d_dnu(F3),
         chi1, d_dnu(d_dnu(G)), k_cg, d_dnu(k_cg))))
-    # d/dnu of each coefficient symbol that the system or the wall conditions contain
-    deriv = {c["chi"]: c["dchi_dnu"], c["G"]: c["dG_dnu"], c["dG_dnu"]: c["d2G_dnu2"],
-             c["F0"]: c["dF0_dnu"], c["F1"]: c["dF1_dnu"], c["F2"]: c["dF2_dnu"], c["F3"]: c["dF3_dnu"],
-             c["k3"]: c["dG_dnu"] * c["F3"] + c["G"] * c["dF3_dnu"], c["k_cg"]: c["dk_cg_dnu"]}
-
-    def d_phi(e):
-        opaque = e.free_symbols & set(c.values())
-        if not opaque <= set(deriv):
-            raise RuntimeError(f"no nu-derivative for {sorted(map(str, opaque - set(deriv)))}")
-        d = sp.diff(e, nu) - sp.diff(e, z) / NU_M + sum((sp.diff(e, s) * deriv[s] for s in opaque), sp.S.Zero)
-        return nu * z * d
-
     w = sp.Symbol("w", positive=True)
     nup, wp = sp.symbols("nu_p w_p")
     K_law = -c["k3"] * w**2 * wp + cg_flux * c["k_cg"] * w**3 * nup
     B_nu = Wl.B_of_nu()
-    d = _derive(c["G"], c["dG_dnu"], c["F1"], c["F2"], K_law, d_phi, B_nu, tidy=sp.factor)
+    d = _derive(c["G"], c["dG_dnu"], c["F1"], c["F2"], K_law, factored_d_phi, B_nu, tidy=sp.factor)
     return Factored(definitions=definitions, **d)
 
 

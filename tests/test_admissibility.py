@@ -137,7 +137,7 @@ def test_a_failed_height_target_carries_no_flow_numbers():
     """Figure 9's parameters asked for H(1e-2) = 23 under the derived reading: the holdup
     continuation stops before the target; nothing of the state it reached is a flow number."""
     sc = BUILTIN["fig9"].with_(holdup=None, height=23.0)
-    s = solve(sc, SolverOptions(time_budget=1e6))          # no wall-clock budget: the same stop on any load
+    s = solve(sc, SolverOptions(time_budget=1e6), search="starts")   # no wall-clock budget: the same stop on any load
     assert not s.success and s.status == "continuation_failed"
     d = s.summary()
     for k in ("slip_velocity", "surface_velocity", "flow_rate", "max_nu", "regime", "wall_nu"):

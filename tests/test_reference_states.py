@@ -28,7 +28,7 @@ def test_reference_state(ref):
     nu_c, wf = map(float, re.match(r"nu_c=([\d.]+), w x ([\d.]+)", ref["start"]).groups())
     sols = [s for s in find_all(sc, SolverOptions(tol=1e-10, start_max_nodes=20000, attempt_seconds=1e6,
                                                      time_budget=1e6), nu_starts=(nu_c,),
-                                w_factors=(wf,)) if s.success]
+                                w_factors=(wf,), method="starts") if s.success]
     assert len(sols) == 1
     st = sols[0].state
     got = dict(slip=st.slip_velocity, surface=st.surface_velocity, flow_rate=st.flow_rate, wall_nu=st.wall_nu,

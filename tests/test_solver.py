@@ -177,8 +177,9 @@ def test_status_not_converged():
 
 
 def test_status_continuation_failed():
-    # figure 4's dense frictional case: every start falls to the static bed (see validation/)
-    s = solve(BUILTIN["fig4"], SolverOptions(guesses=("dense", "dilute")))
+    # figure 4's dense frictional case: every start falls to the static bed (see validation/); the
+    # multi-start search (search="starts") reports it as a failed continuation
+    s = solve(BUILTIN["fig4"], SolverOptions(guesses=("dense", "dilute")), search="starts")
     assert s.status == "continuation_failed" and not s.success
     assert "continuation" in s.message
     assert any(a[0].startswith("holdup x") for a in s.attempts)
@@ -223,17 +224,18 @@ def test_height_target_end_to_end():
     at exactly that height (the secant's tolerance 1e-8), its balances closed."""
     from bvp_chute import ModelOptions
     sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed"))
-    s = solve(sc)
-    _check_balances(s)
-    assert s.scene.height == 20.0 and s.height[1e-2] == pytest.approx(20.0, rel=1e-8)
-    assert s.holdup == pytest.approx(s.mean_nu[1e-2] * 20.0, rel=1e-3)     # nearly all the material below H
-    assert "height target" in s.guess and s.continuation
+    for s in (solve(sc, search="starts"), solve(sc)):                # the secant, and the census
+        _check_balances(s)
+        assert s.scene.height == 20.0 and s.height[1e-2] == pytest.approx(20.0, rel=1e-8)
+        assert s.holdup == pytest.approx(s.mean_nu[1e-2] * 20.0, rel=1e-3)     # nearly all the material below H
+    assert s.census is not None and s.census["this"] is not None
 
 
 def test_height_target_takes_the_guess():
     from bvp_chute import ModelOptions
     sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed"))
-    s = solve(sc, SolverOptions(continuation=False), guess="intermediate")
+    # no wall-clock budget: the same path on any load
+    s = solve(sc, SolverOptions(continuation=False, time_budget=1e6, attempt_seconds=1e6), guess="intermediate")
     # the start holdup was solved from that one start only, and the state reached from it
     assert [a[0] for a in s.attempts] == ["intermediate"] and "(intermediate)" in s.guess, (s.attempts, s.guess)
     assert s.success and s.height[1e-2] == pytest.approx(20.0, rel=1e-8)

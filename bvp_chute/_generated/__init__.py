@@ -3,10 +3,12 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 00a97aab76603d71ad02961b8b7e1e35d5ce37293a8ceb6a8c7c6c8d1544ceea
+# INPUT_HASH: 23983d4981611bbef80ae7d86251db23b334391dfcb4248e6d2d1792e8e7c45a
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}
+#: the states of the top-down (census) system in s = ln N (topdown.py)
+TOPDOWN_STATE_NAMES = ('phi', 'Qh', 'zeta', 'Uh', 'Vh')
 PARAM_NAMES = ('tan_a', 'cos_a', 'N0', 'r', 'mu', 'G1', 'C_w', 'g2a', 'g2b', 'b0', 'b1', 'b2', 'cg_flux')
 COEFFICIENT_NAMES = ('chi', 'F0', 'F1', 'F2', 'F3', 'k3', 'G', 'dG_dnu', 'dF0_dnu', 'dF1_dnu', 'dF2_dnu', 'dF3_dnu', 'dchi_dnu', 'd2G_dnu2', 'k_cg', 'dk_cg_dnu')
 VALUE_NAMES = ('chi', 'F0', 'F1', 'F2', 'F3', 'k3', 'G', 'dG_dnu', 'k_cg')

@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 30be796eba0b48a1572c811e908abc742cb9ba182e5a8375d10b3b65ca48bd70
+# INPUT_HASH: a980c9f720587491840f238c034fc54fab3d8c013cf50633eba18c2ee2c89690
 
 import numpy
 
@@ -18,17 +18,15 @@ def chi0(nu, z):
 
 
 def chi1(nu, z):
-    """chi, dchi/dnu at (nu, z); arrays broadcast."""
+    """chi, dchi/dnu at (nu, z); not broadcast (the coefficient functions' hot path)."""
     c0 = nu - 1
     c1 = c0**(-3.0)
-    shape = numpy.broadcast(nu, z).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (c1*((1/2)*nu - 1), (1/2)*c1*(1 - 3*(nu - 2)/c0),))
+    return (c1*((1/2)*nu - 1), (1/2)*c1*(1 - 3*(nu - 2)/c0),)
 
 
 def chi2(nu, z):
-    """chi, dchi/dnu, d2chi/dnu2 at (nu, z); arrays broadcast."""
+    """chi, dchi/dnu, d2chi/dnu2 at (nu, z); not broadcast (the coefficient functions' hot path)."""
     c0 = nu - 1
     c1 = c0**(-3.0)
     c2 = (nu - 2)/c0
-    shape = numpy.broadcast(nu, z).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (c1*((1/2)*nu - 1), (1/2)*c1*(1 - 3*c2), 3*(2*c2 - 1)/c0**4,))
+    return (c1*((1/2)*nu - 1), (1/2)*c1*(1 - 3*c2), 3*(2*c2 - 1)/c0**4,)

@@ -3,7 +3,7 @@
 Radial distribution 'lun_savage': Lun & Savage (1986), (1 - nu/nu_m)^(-2.5 nu_m); from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: f5c0668b59ae762a6e68de11f7afab3c46151a92e3fe97ac2e201f606e90e9d6
+# INPUT_HASH: c05e3c760bb2e61ddd70f0c925dfa00788d9000d4ba4566bdb46914e4d9ecc1d
 
 import numpy
 
@@ -18,12 +18,10 @@ def chi0(nu, z):
 
 
 def chi1(nu, z):
-    """chi, dchi/dnu at (nu, z); arrays broadcast."""
-    shape = numpy.broadcast(nu, z).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (z**(-161/100), (5/2)/z**(261/100),))
+    """chi, dchi/dnu at (nu, z); not broadcast (the coefficient functions' hot path)."""
+    return (z**(-161/100), (5/2)/z**(261/100),)
 
 
 def chi2(nu, z):
-    """chi, dchi/dnu, d2chi/dnu2 at (nu, z); arrays broadcast."""
-    shape = numpy.broadcast(nu, z).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (z**(-161/100), (5/2)/z**(261/100), (6525/644)/z**(361/100),))
+    """chi, dchi/dnu, d2chi/dnu2 at (nu, z); not broadcast (the coefficient functions' hot path)."""
+    return (z**(-161/100), (5/2)/z**(261/100), (6525/644)/z**(361/100),)

@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: fc02e04d38da47611ad2a0ae232f7d05a3ecf04d33687fb0599277a0d4e3ebc0
+# INPUT_HASH: 99ae0046a9ab31ecf57fd1ac31df62966bb9758cac15c3137d92c63c45417c93
 
 import numpy
 
@@ -18,18 +18,17 @@ def chi0(nu, z):
 
 
 def chi1(nu, z):
-    """chi, dchi/dnu at (nu, z); arrays broadcast."""
+    """chi, dchi/dnu at (nu, z); not broadcast (the coefficient functions' hot path)."""
     c0 = nu**2
     c1 = nu**3
     c2 = z**2 - 3*z + 3
     c3 = 1/(c2**(339/500)*z**(339/500))
     c4 = (155601/4)*c0 + 38307*c1 + (42375/2)*nu + 8475
-    shape = numpy.broadcast(nu, z).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (c3*((459/100)*c0 + (113/25)*c1 + (5/2)*nu + 1), (1/8050)*c3*(109158*c0 + c4/z + 73899*nu + 20125 + c4*(2*z - 3)/c2),))
+    return (c3*((459/100)*c0 + (113/25)*c1 + (5/2)*nu + 1), (1/8050)*c3*(109158*c0 + c4/z + 73899*nu + 20125 + c4*(2*z - 3)/c2),)
 
 
 def chi2(nu, z):
-    """chi, dchi/dnu, d2chi/dnu2 at (nu, z); arrays broadcast."""
+    """chi, dchi/dnu, d2chi/dnu2 at (nu, z); not broadcast (the coefficient functions' hot path)."""
     c0 = nu**2
     c1 = nu**3
     c2 = z**2
@@ -44,5 +43,4 @@ def chi2(nu, z):
     c11 = 24669708*c0 + 16701174*nu + 4548250
     c12 = (94807/4)*c6
     c13 = c6*c8
-    shape = numpy.broadcast(nu, z).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (c4*((459/100)*c0 + (113/25)*c1 + (5/2)*nu + 1), (1/8050)*c4*(109158*c0 + c10*c7 + c5*c7 + 73899*nu + 20125), (3/2592100)*c4*(c10*c11 + c11*c5 + c12*c9**2/c3**2 + c12/c2 + (38307/2)*c13*c5*c9 - 28250*c13 + 23432584*nu + 7931826),))
+    return (c4*((459/100)*c0 + (113/25)*c1 + (5/2)*nu + 1), (1/8050)*c4*(109158*c0 + c10*c7 + c5*c7 + 73899*nu + 20125), (3/2592100)*c4*(c10*c11 + c11*c5 + c12*c9**2/c3**2 + c12/c2 + (38307/2)*c13*c5*c9 - 28250*c13 + 23432584*nu + 7931826),)

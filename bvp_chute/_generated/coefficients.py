@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: b0d8336a460245fab163944cbab929c0086ffbbc970b7da61ecc235ab0743440
+# INPUT_HASH: 563bf3e741b25ef09dc9753c9174ee1485bd6f822da2bb005b94581bc9d82bfc
 
 from scipy.special import expit
 

@@ -5,7 +5,7 @@ and their Jacobians, written in the coefficients of ``coefficients.py`` (each ev
 node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),
 as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 17a17a0cc32b50492052f658b70a34adfa64503fb3b8631fad02a26bf25248f8
+# INPUT_HASH: 891c59eae18507d7e69826176e0491fcb092d22a51e1161ceefd0c6b6f6e7b7d
 
 import numpy
 

@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: bb3c6e03c4c9361d5b778787d6702932a607c03ea027870685b443e32ea26603
+# INPUT_HASH: 3aa4c7ca2fe1da90cd1d7d35cc71cdf9bbe072b9497f9b43132001300a334156
 
 import numpy
 

@@ -54,10 +54,14 @@ BRANCH_Y = {k: (c, _BRANCH_LABELS[k]) for k, c in BRANCH_COLUMNS.items()}
 GREY = "0.55"
 
 
-def _figure(**kw) -> Figure:
+def new_figure(**kw) -> Figure:
+    """A matplotlib Figure on an Agg canvas of its own (no pyplot, no global state)."""
     fig = Figure(**kw)
     FigureCanvasAgg(fig)
     return fig
+
+
+_figure = new_figure
 
 
 def _save(fig: Figure, path) -> Path:
@@ -65,9 +69,13 @@ def _save(fig: Figure, path) -> Path:
     return Path(path)
 
 
-def _style(ax):
+def style_axes(ax):
+    """The one style of every picture: a light grid, small tick labels."""
     ax.grid(alpha=0.25, lw=0.6)
     ax.tick_params(labelsize=8)
+
+
+_style = style_axes
 
 
 def param_label(param: str, value: float) -> str:

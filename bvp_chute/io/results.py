@@ -132,7 +132,8 @@ def _cell(v):
 def sweep_row(param: str, value, sol, reached: str = "") -> dict:
     """One row of ``sweep.csv``: ``param, value``, the summary scalars (with ``reading`` and
     ``admissibility``), and ``reached``."""
-    return {"param": param, "value": float(value), **_flat(sol.summary()), "reached": reached}
+    summary = {k: v for k, v in sol.summary().items() if k != "census"}
+    return {"param": param, "value": float(value), **_flat(summary), "reached": reached}
 
 
 def write_sweep_rows(rows, path: Path) -> Path:

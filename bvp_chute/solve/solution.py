@@ -224,6 +224,11 @@ class Solution:
     wall_time_s : float
     last_iterate : tuple or None
         (s, y) of the last iterate when the solve failed.
+    census : dict or None
+        When the census found this state (:mod:`bvp_chute.solve.census`): how many steady states the
+        scene has at this holdup or height, by class, which one this is, the census's statement of
+        what it showed and how to list them all (``states``, ``by_class``, ``this``, ``certificate``,
+        ``how``).
     """
 
     status: str
@@ -255,6 +260,7 @@ class Solution:
     candidate: StateScalars | None = None
     last_iterate: tuple | None = None
     profiles: Profiles | None = field(default=None, repr=False, compare=False)
+    census: dict | None = field(default=None, compare=False)
 
     def _flow(self, name):
         if self.success and self.state is not None:
@@ -345,6 +351,7 @@ class Solution:
             "nodes": int(self.nodes), "wall_time_s": _finite(self.wall_time_s),
             "guess": self.guess, "variant": self.variant, "formulation": self.formulation,
             "reading": self.scene.model.label,
+            **({"census": self.census} if self.census is not None else {}),
         }
 
 

@@ -5,7 +5,15 @@ The boundary-value problem of §4 with the free surface at infinity (see
 eta -> infinity when w > 0, so "nu = 0 at H" is a limit.  The control parameter is the
 holdup m = N(0)/cos(alpha); the height H(nu_s) is an output.
 
-What ``solve`` does, in order:
+What ``solve`` does.  **By default the census decides** (:mod:`bvp_chute.solve.census`): every
+steady state of the scene at its holdup (or height) is found by shooting from the free surface,
+classified and polished by collocation; ``solve`` returns the densest flowing one (the others are
+counted in ``Solution.census``), else the densest converged state that is not a flow (a plug, a
+nonphysical or static state, ``success`` False), else a record with status "no_state" and the
+census's certificate.  No clock enters.
+
+With ``guess`` (a named start or a converged Solution) a single collocation start is made instead,
+and the multi-start strategy below is what runs when that start fails:
 
 1. **Starts.**  For a scene given by its holdup, one attempt from each initial guess of
    ``SolverOptions.guesses`` (or the one named by ``guess``, or a warm start from a given
@@ -36,7 +44,7 @@ from .energy import energy_budget
 from .guess import GUESSES
 from .options import SolverOptions
 from .problem import Problem
-from .solution import Solution, crossing_height, failed_from
+from .solution import Solution, crossing_height, failed_from, failure
 
 #: Holdup multiples tried, in order, when no start reaches the target holdup directly:
 #: half and double first (the commonest reason is a fold just beyond the target), then
@@ -100,7 +108,11 @@ def _continue_holdup(scene: Scene, opt: SolverOptions, attempts, t0, deadline=No
     return None
 
 
-def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Solution:
+#: how ``solve`` looks for a state when no ``guess`` is given
+SEARCHES = ("census", "starts")
+
+
+def solve(scene: Scene, options: SolverOptions | None = None, guess=None, search: str = "census") -> Solution:
     """Solve the steady chute-flow problem of ``scene`` (see the module docstring for the order).
 
     Parameters
@@ -113,6 +125,10 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
     guess : Solution or str, optional
         A converged solution to warm-start from, or the name of one initial guess to use
         alone (for a height scene: the start of the height target).
+    search : {"census", "starts"}
+        Without ``guess``: the census (default; every state, decisive, no clock) or the multi-start
+        strategy of the module docstring (``SolverOptions.guesses``, holdup continuation, the
+        height target's secant; bounded by ``time_budget``).
 
     Returns
     -------
@@ -129,7 +145,59 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None) -> Sol
         raise ValueError(f"guess = {guess!r} is not valid; allowed: {tuple(GUESSES)} or a Solution")
     if isinstance(guess, str) and guess not in GUESSES:
         raise ValueError(f"guess = {guess!r} is not valid; allowed: {tuple(GUESSES)} or a Solution")
+    if search not in SEARCHES:
+        raise ValueError(f"search = {search!r} is not valid; allowed: {', '.join(map(repr, SEARCHES))}")
+    if guess is None and search == "census":
+        return solve_by_census(scene, opt)
     return _solve(scene, opt, guess, time.perf_counter() + opt.time_budget)
+
+
+def solve_by_census(scene: Scene, opt: SolverOptions | None = None, census_options=None) -> Solution:
+    """The census's answer for ``scene`` as one Solution (module docstring): the densest flowing state,
+    else the densest converged state that is not a flow, else a "no_state" record."""
+    from .census import census        # the census polishes by collocation: it imports this layer's attempt
+    opt = opt or SolverOptions()
+    t0 = time.perf_counter()
+    c = census(scene, options=census_options, solver=opt)
+    return census_solution(c, t0)
+
+
+def census_solution(c, t0=None) -> Solution:
+    """The Solution ``solve`` returns for the census result ``c`` (see :func:`solve_by_census`)."""
+    scene = c.scene
+    polished = [st for st in c.states if st.solution is not None and st.solution.status == "converged"]
+    flows = [st for st in polished if st.solution.success]
+    pick = (flows or polished or [None])[-1]            # states are sorted by max nu: the densest last
+    counts = {}
+    for st in c.states:
+        counts[st.verdict] = counts.get(st.verdict, 0) + 1
+    where = f"holdup {c.holdups[0]:g}" if c.height is None else f"H({c.surface_nu:g}) = {c.height:g}"
+    how = (f"chute census {scene.name} " + (f"--holdup {c.holdups[0]:g}" if c.height is None
+                                             else f"--height {c.height:g}"))
+    info = {"states": len(c.states), "by_class": counts,
+            "this": None if pick is None else c.states.index(pick) + 1,
+            "certificate": c.certificate, "how": how}
+    wall = (time.perf_counter() - t0) if t0 is not None else math.nan
+    if pick is None:
+        from .census import NO_STATE
+        P = Problem.from_scene(scene if scene.holdup is not None else scene.with_(height=None, holdup=1.0))
+        budget = energy_budget(P).describe()
+        return failure(status=NO_STATE, message=f"no steady state at {where}: {c.certificate}; {budget}", scene=scene,
+                       formulation="overburden", variant=scene.model.variant, alpha_deg=scene.alpha_deg,
+                       guess="census", holdup=c.holdups[0] if c.height is None else math.nan,
+                       wall_time_s=wall) if not c.states else \
+            failure(status="not_converged", message=f"the census found {len(c.states)} state(s) at {where} but the "
+                    f"collocation polish converged for none: " + "; ".join(st.flag for st in c.states),
+                    scene=scene, formulation="overburden", variant=scene.model.variant, alpha_deg=scene.alpha_deg,
+                    guess="census", wall_time_s=wall)
+    sol = pick.solution
+    others = len(c.states) - 1
+    note = (f"; the census found {others} other steady state(s) at {where} ({how})" if others else
+            f"; the only steady state at {where} (census)")
+    if pick.flag:
+        note += f"; flagged: {pick.flag}"
+    return replace(sol, scene=scene, census=info, message=sol.message + note, wall_time_s=wall,
+                   guess=f"census (w_top = {pick.w_top:.6g})")
 
 
 def _solve(scene: Scene, opt: SolverOptions, guess, deadline) -> Solution:
@@ -245,4 +313,4 @@ def _solve_for_height(scene: Scene, opt: SolverOptions, guess, deadline) -> Solu
     return fail(cur, "not_converged", f"the secant iteration did not converge in {HEIGHT_ITERATIONS} steps", hist)
 
 
-__all__ = ["solve", "solve_for_height"]
+__all__ = ["SEARCHES", "census_solution", "solve", "solve_by_census", "solve_for_height"]

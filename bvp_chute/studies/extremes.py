@@ -50,7 +50,7 @@ CORNERS = {
     "nearly elastic, deep (r 0.99, m 30)": dict(r=0.99, holdup=30.0),
     "dilute, steep (m 0.01, 45 deg)": dict(holdup=0.01, alpha_deg=45.0),
 }
-OUTCOMES = ("flowing", "plug", "nonphysical", "not_converged", "static_bed", "continuation_failed",
+OUTCOMES = ("flowing", "plug", "nonphysical", "not_converged", "static_bed", "no_state", "continuation_failed",
             "time_budget", "error")
 
 

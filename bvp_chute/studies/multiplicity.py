@@ -1,4 +1,8 @@
-"""Every distinct converged steady state a family of physically different starts reaches.
+"""Every steady state of a scene: the census, or what a family of physically different starts reaches.
+
+``find_all`` returns the census's states by default (:mod:`bvp_chute.solve.census`: decisive).
+The family of starts below is the search that came before it, kept as ``method="starts"`` so that
+the two can be compared:
 
 The starts span the wall volume fraction nu_c (dilute 0.02 to near packing 0.63) and
 the temperature scale (w0 x 0.3, 1, 3; see :mod:`bvp_chute.solve.guess`).  Each is a cold
@@ -18,6 +22,7 @@ import numpy as np
 
 from ..model import Scene
 from ..solve.attempt import run, to_solution
+from ..solve.census import census
 from ..solve.guess import overburden_guess
 from ..solve.options import SolverOptions
 from ..solve.problem import Problem
@@ -46,19 +51,36 @@ def _one_start(task):
     return to_solution(P, att, opt, f"nu_c={nu_c:g}, w x {wf:g}", t0=t0)
 
 
-def find_all(scene: Scene, options: SolverOptions | None = None, rtol: float = 1e-5,
-             nu_starts=NU_STARTS, w_factors=W_FACTORS, executor=None) -> list[Solution]:
-    """Distinct converged steady states of ``scene`` (holdup given), sorted by max nu.
+METHODS = ("census", "starts")
 
-    Uses the overburden formulation; each solution's ``guess`` names its start as
-    "nu_c=..., w x ...".  Flowing states are successes; plugs and nonphysical states are
-    returned too (``success`` False, ``verdict`` says which), so that a caller can report
-    them; count flows with ``[s for s in find_all(...) if s.success]``.  ``executor`` (a
-    :class:`concurrent.futures.Executor`; see :mod:`bvp_chute.studies.parallel`) runs the
-    starts side by side; the result does not depend on it.
+
+def find_all(scene: Scene, options: SolverOptions | None = None, rtol: float = 1e-5,
+             nu_starts=NU_STARTS, w_factors=W_FACTORS, executor=None, method: str = "census") -> list[Solution]:
+    """The steady states of ``scene`` (holdup given), sorted by max nu.
+
+    ``method="census"`` (the default): every steady state, from the census
+    (:func:`bvp_chute.solve.census.census`), each polished by collocation; a state whose polish did
+    not converge is left out here (the census result itself lists it, flagged).
+    ``method="starts"``: the distinct converged states a family of cold collocation starts reaches
+    (the search before the census, kept for comparison; what it does not find may still exist).
+
+    Flowing states are successes; plugs, nonphysical and static states are returned too
+    (``success`` False, ``verdict`` says which), so that a caller can report them; count flows with
+    ``[s for s in find_all(...) if s.success]``.  ``executor`` (a :class:`concurrent.futures.Executor`;
+    see :mod:`bvp_chute.studies.parallel`) runs the starts side by side; the result does not depend on
+    it (the census runs in this process).
     """
     if scene.holdup is None:
         raise ValueError(f"scene {scene.name!r} gives a height; find_all needs a holdup")
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r} is not valid; allowed: {', '.join(map(repr, METHODS))}")
+    if method == "census":
+        c = census(scene, solver=options)
+        sols = []
+        for k, st in enumerate(c.states, 1):
+            if st.solution is not None and st.solution.status == "converged":
+                sols.append(dataclasses.replace(st.solution, guess=f"census state {k} (w_top = {st.w_top:.6g})"))
+        return sorted(sols, key=lambda s: s.state.max_nu)
     opt = dataclasses.replace(options or SolverOptions(), formulation="overburden", continuation=False)
     P = Problem.from_scene(scene)
     x = np.linspace(0.0, opt.x_top, opt.initial_nodes)

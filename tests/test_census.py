@@ -1,0 +1,255 @@
+"""The census: every steady state by shooting from the free surface (bvp_chute.solve.census).
+
+What is checked, each against something the census did not compute itself:
+
+* the generated top-down system against the collocation system (the same model derived along
+  another path: the overburden formulation in x = ln(N0/N)), its Jacobian against differences, its
+  wall residual against the generated slip (49) and energy flux (50);
+* the free-surface start: a start nearer the surface changes nothing;
+* G = nu F0 increases with nu for every closure (the Newton inversion's safeguard rests on it);
+* every reference state (tests/data/reference_states.json, found by collocation from chosen
+  starts) is found by the census, to 1e-8 in slip, surface velocity and H(1e-2), by the census's
+  own numbers; the collocation polish agrees with the census to 1e-8;
+* states the multi-start search found, a state only an extended range holds, folds where the
+  number of states changes by two, a near-tangent pair of zeros between two nodes, no state where
+  the energy bound proves there is none; the result does not depend on anything but the inputs.
+"""
+import json
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bvp_chute import ModelOptions
+from bvp_chute._generated import system as gen_system
+from bvp_chute._generated import topdown as gen_td
+from bvp_chute._generated import wall as gen_wall
+from bvp_chute.model import NU_M, RADIAL_DISTRIBUTIONS, coefficients
+from bvp_chute.model.scenes import BUILTIN
+from bvp_chute.solve.census import AGREE_RTOL, CensusOptions, census
+from bvp_chute.solve.census import _zeros_along
+from bvp_chute.solve.energy import existence_bound
+from bvp_chute.solve.problem import Problem
+from bvp_chute.solve.topdown import TopDown, fly
+
+REF = json.loads((Path(__file__).parent / "data" / "reference_states.json").read_text())["states"]
+FAST = CensusOptions(polish=False)
+
+
+def _scene(name, reading="derived", **changes):
+    sc = BUILTIN[name]
+    return sc.with_(model=ModelOptions.preset(reading), **changes)
+
+
+@pytest.mark.parametrize("cg", [False, True])
+@pytest.mark.parametrize("reading", ["derived", "printed"])
+def test_topdown_rates_are_the_collocation_rates_in_another_variable(reading, cg):
+    """d/ds of (phi, Qh, zeta, U) from the top-down system equals the overburden system's d/dx with
+    x = ln(N0/N) = ln N0 - s (so d/ds = -d/dx), q = K/N = N Qh w and U = N Uh = -(u - const)."""
+    sc = _scene("fig9", reading, model=replace(ModelOptions.preset(reading), concentration_gradient_flux=cg))
+    P = Problem.from_scene(sc)
+    td = TopDown(sc)
+    rng = np.random.default_rng(1)
+    phi = rng.uniform(-8.0, 8.0, 40)
+    s = rng.uniform(-3.0, 2.0, 40)
+    Qh = rng.uniform(-0.5, 0.5, 40)
+    N = np.exp(s)
+    x = math.log(P.N0) - s
+    w = td.w(s, phi)
+    Uh = rng.uniform(0.0, 2.0, 40)
+    f_td = gen_td.rhs_topdown(s, np.array([phi, Qh, np.zeros(40), Uh, np.zeros(40)]), td.p, td.closure)
+    f_ob = gen_system.rhs_overburden(x, np.array([np.zeros(40), np.zeros(40), phi, N * Qh * w]), P.p, P.closure)
+    assert np.allclose(f_td[0], -f_ob[2], rtol=1e-12, atol=1e-13)                   # phi
+    assert np.allclose(f_td[2], f_ob[0], rtol=1e-12)                                 # zeta = -eta + const
+    assert np.allclose(N * (f_td[3] + Uh), f_ob[1], rtol=1e-12)                      # dU/ds = du/dx
+    # q = N Qh w: dq/ds = N w (Qh + dQh/ds + Qh dlnw/ds), d ln w/ds = (1 - d ln G/dphi dphi/ds)/2
+    nu, z, c = P.coefficients(phi)
+    dlnw = 0.5 * (1.0 - c["dG_dnu"] / c["G"] * nu * z * f_td[0])
+    dq_ds = N * w * (Qh + f_td[1] + Qh * dlnw)
+    assert np.allclose(dq_ds, -f_ob[3], rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("cg", [False, True])
+def test_topdown_jacobian_against_differences(cg):
+    sc = _scene("fig10", model=replace(ModelOptions.preset("printed"), concentration_gradient_flux=cg))
+    td = TopDown(sc)
+    rng = np.random.default_rng(2)
+    y = np.array([rng.uniform(-6, 6, 12), rng.uniform(-0.3, 0.3, 12), np.zeros(12), np.ones(12), np.zeros(12)])
+    s = rng.uniform(-2, 2, 12)
+    J = td.jac(s, y)
+    for j in range(2):
+        h = 1e-6 * np.maximum(1.0, np.abs(y[j]))
+        yp, ym = y.copy(), y.copy()
+        yp[j] += h
+        ym[j] -= h
+        fd = (td.rhs(s, yp)[:2] - td.rhs(s, ym)[:2]) / (2 * h)
+        assert np.allclose(J[:, j], fd, rtol=1e-6, atol=1e-8), j
+
+
+@pytest.mark.parametrize("reading", ["derived", "printed", "paper_fit"])
+def test_wall_residual_is_the_generated_wall_conditions_over_w(reading):
+    """r = N Qh - R(nu) with R = (tan(alpha) u_w - 3/2 C_w w)/w: (50) with (49), from the wall module."""
+    sc = _scene("fig9", reading)
+    td = TopDown(sc)
+    phi = np.linspace(-9.0, 12.0, 31)
+    s = np.linspace(-2.0, 2.0, 31)
+    Qh = np.linspace(-0.2, 0.3, 31)
+    w = td.w(s, phi)
+    nu = NU_M / (1 + np.exp(-phi))
+    z = 1 / (1 + np.exp(phi))
+    slip = gen_wall.slip(nu, z, w, td.p, td.closure)[0]
+    q_wall = gen_wall.energy_flux(slip, w, td.p)[0]
+    r, dr = td.residual(s, phi, Qh)
+    assert np.allclose(r, (np.exp(s) * Qh * w - q_wall) / w, rtol=1e-12, atol=1e-14)
+    h = 1e-6
+    fd = (td.residual(s, phi + h, Qh)[0] - td.residual(s, phi - h, Qh)[0]) / (2 * h)
+    assert np.allclose(dr, fd, rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.parametrize("cg", [False, True])
+def test_a_start_nearer_the_surface_changes_nothing(cg):
+    """The free-surface series (symbolic/topdown.py): starting at nu = 1e-12 or at 1e-16 gives the same
+    trajectory at N = 1e-3 (phi and Qh to 1e-12), at every temperature."""
+    sc = _scene("fig9", model=replace(ModelOptions.preset("derived"), concentration_gradient_flux=cg))
+    td = TopDown(sc)
+    w = np.array([0.05, 0.5, 2.6, 30.0])
+    s1 = math.log(1e-3)
+    a = fly(td, w, s1, stops=[s1], rtol=1e-13)
+    s0 = td.start_s(w) + math.log(1e-4) / (1.0 - 2.0 * td.beta)      # nu 1e-4 times smaller at the start
+    b = fly(td, w, s1, stops=[s1], rtol=1e-13, s_start=s0)
+    ya, yb = a.at_stop[0], b.at_stop[0]
+    assert np.allclose(ya[0], yb[0], rtol=0, atol=1e-12)
+    assert np.allclose(ya[1], yb[1], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("closure", sorted(RADIAL_DISTRIBUTIONS))
+def test_G_increases_with_nu_for_every_closure(closure):
+    """N = G(nu) w^2 is inverted for nu by a bracketed Newton solve: G = nu F0 must be monotone."""
+    nu = NU_M * (1.0 - np.logspace(-12, 0, 400)[::-1])[1:]
+    nu = np.concatenate([np.logspace(-30, -3, 100), nu[nu > 1e-3]])
+    for r, mu in ((0.8, 0.0), (0.3, 0.5), (1.0, 0.0)):
+        c = coefficients(nu, r, mu, ModelOptions(radial_distribution=closure))
+        assert np.all(c["dG_dnu"] > 0) and np.all(np.diff(c["G"]) > 0)
+
+
+def _by_holdup():
+    groups = {}
+    for ref in REF:
+        groups.setdefault((ref["scene"], ref["reading"], ref["holdup"]), []).append(ref)
+    return groups
+
+
+@pytest.mark.parametrize("key", sorted(_by_holdup()), ids=lambda k: f"{k[0]}-{k[1]}-m{k[2]:g}")
+def test_every_reference_state_is_found_by_the_census(key):
+    name, reading, m = key
+    c = census(_scene(name, reading, height=None, holdup=m), options=FAST)
+    for ref in _by_holdup()[key]:
+        match = [st for st in c.states if abs(st.slip_velocity / ref["slip"] - 1) < 1e-6]
+        assert len(match) == 1, (ref, [st.slip_velocity for st in c.states])
+        st = match[0]
+        assert st.slip_velocity == pytest.approx(ref["slip"], rel=1e-8)
+        assert st.surface_velocity == pytest.approx(ref["surface"], rel=1e-8)
+        assert st.height[1e-2] == pytest.approx(ref["H2"], rel=1e-8)
+        assert st.flow_rate == pytest.approx(ref["flow_rate"], rel=1e-7)
+
+
+def test_census_and_collocation_agree_and_classes_match():
+    c = census(_scene("fig10", "derived"))
+    assert len(c.states) == 2
+    for st in c.states:
+        assert st.flag == "" and st.agreement <= AGREE_RTOL
+        assert st.solution.verdict == st.verdict == "flowing"
+        assert st.solution.state.height[1e-2] == pytest.approx(st.height[1e-2], rel=1e-8)
+
+
+def test_the_states_a_multistart_search_found_at_figure_11():
+    """Figure 11's scene at 18 deg, printed, holdup 8: the two flowing states with H(1e-2) 15.6 and
+    16.9 that the report missed, and a third, nonphysical one (the wall drives it up the slope)."""
+    c = census(_scene("fig11_alpha18", "printed", height=None, holdup=8.0), options=FAST)
+    flows = [st for st in c.states if st.flowing]
+    assert sorted(round(st.height[1e-2], 1) for st in flows) == [15.6, 16.9]
+    assert [st.verdict for st in c.states].count("nonphysical") == 1
+    assert all(st.slip_velocity < 0 for st in c.states if st.verdict == "nonphysical")
+
+
+def test_a_state_beyond_the_first_grid_is_found_by_extending_it():
+    """At 23.5 deg figure 9's states run to w_top -> infinity at holdup ~6.02; just below it the state's
+    top temperature is above the first grid's end, 100: the asymptotic check extends the range."""
+    c = census(_scene("fig9", alpha_deg=23.5, holdup=5.99), options=FAST)
+    assert c.w_range[1] > 100
+    assert any(st.w_top > 100 for st in c.states)
+    assert all(e.certified for e in c.ends)
+
+
+@pytest.fixture(scope="module")
+def fig9_range():
+    return census(_scene("fig9"), holdup=(0.1, 20.0), options=FAST)
+
+
+def test_folds_are_where_two_states_appear(fig9_range):
+    folds = fig9_range.folds
+    assert len(folds) == 2
+    for f in folds:
+        assert f.accuracy < 1e-8 * f.holdup
+        below = census(_scene("fig9", holdup=f.holdup * (1 - 1e-5)), options=FAST)
+        above = census(_scene("fig9", holdup=f.holdup * (1 + 1e-5)), options=FAST)
+        # a "max" fold: the two states exist below it; a "min" fold: above it
+        more, fewer = (below, above) if f.kind == "max" else (above, below)
+        assert len(more.states) == len(fewer.states) + 2, (f, len(below.states), len(above.states))
+
+
+def test_asymptotes_and_ends_of_figure_9(fig9_range):
+    hot, cold = fig9_range.ends
+    assert hot.side == "hot" and cold.side == "cold" and hot.certified and cold.certified
+    assert len(hot.asymptotes) == 1 and 0.2 < hot.asymptotes[0] < 0.24
+    assert len(cold.asymptotes) == 1 and 5.0 < cold.asymptotes[0] < 5.2
+
+
+def test_a_near_tangent_pair_between_two_nodes_is_not_lost(fig9_range):
+    """The cold branch of figure 9's scene peaks in w_top near holdup 6.1: a trajectory just below the
+    peak carries two zeros of r(s) closer together than its nodes.  Both are found."""
+    cu = fig9_range.curve
+    cold = cu["curve"] == cu["curve"][np.argmin(np.abs(cu["holdup"] - 6.12) + 10 * (cu["w_top"] > 1))]
+    k = np.argmax(np.where(cold, cu["w_top"], -np.inf))
+    td = TopDown(_scene("fig9"))
+    s_peak = math.log(cu["holdup"][k] * td.cos_a)
+    w_peak = cu["w_top"][k]
+    # approach the peak until the pair is closer than the node spacing
+    for eps in (1e-3, 1e-4, 1e-5, 1e-6):
+        fl = fly(td, [w_peak * (1 - eps)], s_peak + 0.5, rtol=1e-8)
+        cols, z = _zeros_along(td, fl, [0], s_peak - 0.5, s_peak + 0.5)
+        nodes = fl.s[: fl.count[0], 0]
+        if z.size == 2 and np.sum((nodes > z.min()) & (nodes < z.max())) == 0:
+            break
+    else:
+        pytest.skip("the peak was not resolved closely enough for a pair between nodes")
+    assert z.size == 2
+
+
+def test_no_state_where_the_energy_bound_proves_none():
+    sc = _scene("fig5")          # derived: holdup 3.28 below the bound's minimum holdup
+    P = Problem.from_scene(sc)
+    assert existence_bound(P).excludes(sc.holdup)
+    c = census(sc, options=FAST)
+    assert c.states == () and c.certificate.startswith("0 zero(s)")
+    assert all(e.certified for e in c.ends)
+
+
+def test_the_census_depends_only_on_its_inputs():
+    sc = _scene("fig9", "printed")
+    a, b = census(sc, options=FAST), census(sc, options=FAST)
+    assert [st.summary() for st in a.states] == [st.summary() for st in b.states]
+    assert a.certificate == b.certificate
+
+
+def test_census_options_are_checked():
+    with pytest.raises(ValueError, match="per_decade"):
+        CensusOptions(per_decade=2)
+    with pytest.raises(ValueError, match="w_lo"):
+        CensusOptions(w_lo=10.0, w_hi=1.0)
+    with pytest.raises(ValueError, match="holdup"):
+        census(_scene("fig9"), holdup=(3.0, 1.0))
+    with pytest.raises(ValueError, match="height"):
+        census(_scene("fig9"), height=-1.0)
