@@ -32,15 +32,17 @@ from bvp_chute.solve.census import AGREE_RTOL, CensusOptions, census
 from bvp_chute.solve.census import _zeros_along
 from bvp_chute.solve.energy import existence_bound
 from bvp_chute.solve.problem import Problem
-from bvp_chute.solve.topdown import TopDown, fly
+from bvp_chute.solve.topdown import TopDown, fly, restep
 
-REF = json.loads((Path(__file__).parent / "data" / "reference_states.json").read_text())["states"]
+REF = json.loads((Path(__file__).parent / "data" / "reference_states.json").read_text())
 FAST = CensusOptions(polish=False)
 
 
 def _scene(name, reading="derived", **changes):
-    sc = BUILTIN[name]
-    return sc.with_(model=ModelOptions.preset(reading), **changes)
+    changes.setdefault("model", ModelOptions.preset(reading))
+    if "holdup" in changes:
+        changes.setdefault("height", None)
+    return BUILTIN[name].with_(**changes)
 
 
 @pytest.mark.parametrize("cg", [False, True])
@@ -48,7 +50,7 @@ def _scene(name, reading="derived", **changes):
 def test_topdown_rates_are_the_collocation_rates_in_another_variable(reading, cg):
     """d/ds of (phi, Qh, zeta, U) from the top-down system equals the overburden system's d/dx with
     x = ln(N0/N) = ln N0 - s (so d/ds = -d/dx), q = K/N = N Qh w and U = N Uh = -(u - const)."""
-    sc = _scene("fig9", reading, model=replace(ModelOptions.preset(reading), concentration_gradient_flux=cg))
+    sc = _scene("fig9", model=replace(ModelOptions.preset(reading), concentration_gradient_flux=cg))
     P = Problem.from_scene(sc)
     td = TopDown(sc)
     rng = np.random.default_rng(1)
@@ -144,7 +146,7 @@ def _by_holdup():
 @pytest.mark.parametrize("key", sorted(_by_holdup()), ids=lambda k: f"{k[0]}-{k[1]}-m{k[2]:g}")
 def test_every_reference_state_is_found_by_the_census(key):
     name, reading, m = key
-    c = census(_scene(name, reading, height=None, holdup=m), options=FAST)
+    c = census(_scene(name, reading, holdup=m), options=FAST)
     for ref in _by_holdup()[key]:
         match = [st for st in c.states if abs(st.slip_velocity / ref["slip"] - 1) < 1e-6]
         assert len(match) == 1, (ref, [st.slip_velocity for st in c.states])
@@ -167,7 +169,7 @@ def test_census_and_collocation_agree_and_classes_match():
 def test_the_states_a_multistart_search_found_at_figure_11():
     """Figure 11's scene at 18 deg, printed, holdup 8: the two flowing states with H(1e-2) 15.6 and
     16.9 that the report missed, and a third, nonphysical one (the wall drives it up the slope)."""
-    c = census(_scene("fig11_alpha18", "printed", height=None, holdup=8.0), options=FAST)
+    c = census(_scene("fig11_alpha18", "printed", holdup=8.0), options=FAST)
     flows = [st for st in c.states if st.flowing]
     assert sorted(round(st.height[1e-2], 1) for st in flows) == [15.6, 16.9]
     assert [st.verdict for st in c.states].count("nonphysical") == 1
@@ -207,25 +209,34 @@ def test_asymptotes_and_ends_of_figure_9(fig9_range):
     assert len(cold.asymptotes) == 1 and 5.0 < cold.asymptotes[0] < 5.2
 
 
-def test_a_near_tangent_pair_between_two_nodes_is_not_lost(fig9_range):
-    """The cold branch of figure 9's scene peaks in w_top near holdup 6.1: a trajectory just below the
-    peak carries two zeros of r(s) closer together than its nodes.  Both are found."""
-    cu = fig9_range.curve
-    cold = cu["curve"] == cu["curve"][np.argmin(np.abs(cu["holdup"] - 6.12) + 10 * (cu["w_top"] > 1))]
-    k = np.argmax(np.where(cold, cu["w_top"], -np.inf))
+def test_a_near_tangent_pair_between_two_nodes_is_not_lost():
+    """The cold branch of figure 9's scene peaks in w_top near holdup 5.9: a trajectory just below the
+    peak carries two zeros of r(s) closer together than its nodes.  The peak is found independently
+    (r sampled densely by re-stepping, bisection on whether it rises above zero); just below it, the
+    census finds both zeros, inside one step, where the dense sampling puts them."""
     td = TopDown(_scene("fig9"))
-    s_peak = math.log(cu["holdup"][k] * td.cos_a)
-    w_peak = cu["w_top"][k]
-    # approach the peak until the pair is closer than the node spacing
-    for eps in (1e-3, 1e-4, 1e-5, 1e-6):
-        fl = fly(td, [w_peak * (1 - eps)], s_peak + 0.5, rtol=1e-8)
-        cols, z = _zeros_along(td, fl, [0], s_peak - 0.5, s_peak + 0.5)
+    s_c = math.log(5.9 * td.cos_a)
+    ss = np.linspace(s_c - 0.2, s_c + 0.2, 4001)
+
+    def dense(w):
+        fl = fly(td, [w], s_c + 0.5, rtol=1e-10)
+        y = restep(td, fl, np.zeros(ss.size, dtype=int), ss)
+        return td.residual(ss, y[0], y[1])[0]
+
+    lo, hi = 0.1, 0.103
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if dense(mid).max() > 0 else (lo, mid)
+    for eps in (1e-5, 1e-6):
+        w = lo * (1 - eps)
+        r = dense(w)
+        ref = ss[np.nonzero(np.diff(np.sign(r)))[0]]
+        fl = fly(td, [w], s_c + 0.5, rtol=1e-8)
+        cols, z = _zeros_along(td, fl, [0], s_c - 0.5, s_c + 0.5)
         nodes = fl.s[: fl.count[0], 0]
-        if z.size == 2 and np.sum((nodes > z.min()) & (nodes < z.max())) == 0:
-            break
-    else:
-        pytest.skip("the peak was not resolved closely enough for a pair between nodes")
-    assert z.size == 2
+        assert ref.size == 2 and z.size == 2, (eps, ref, z)
+        assert np.sum((nodes > z.min()) & (nodes < z.max())) == 0          # both inside one step
+        assert np.allclose(np.sort(z), ref, atol=2 * (ss[1] - ss[0]))
 
 
 def test_no_state_where_the_energy_bound_proves_none():

@@ -776,8 +776,10 @@ def _census_at(scene, m, opt, solver):
         look = [i for i in dips if lw[i + 1] - lw[i - 1] > opt.resolution and _dip_crosses(lw[i - 1:i + 2], r[i - 1:i + 2])]
         if not look:
             break
-        new = np.concatenate([np.linspace(lw[i - 1], lw[i + 1], 9)[1:-1] for i in look])
-        new = np.setdiff1d(new, lw)
+        # 8 points between the neighbours, none at the minimum itself (a near-duplicate of it would
+        # hide the minimum from the next look)
+        new = np.concatenate([np.linspace(lw[i - 1], lw[i + 1], 10)[1:-1] for i in look])
+        new = new[np.min(np.abs(new[:, None] - lw[None, :]), axis=1) > 1e-12]
         rn, _ = _residual_at(td, np.exp(new), s_m, opt.rtol_scan)
         trajectories += new.size
         order = np.argsort(np.concatenate([lw, new]))
@@ -838,38 +840,69 @@ def _node_residuals(td, fl, cols):
 def _zeros_along(td, fl, cols, s_lo, s_hi):
     """The zeros of r(s) along each trajectory of ``cols`` within [s_lo, s_hi]: (column, s) arrays.
 
-    Every sign change of r between two nodes is one; where r keeps its sign at both ends of a step
-    but its slope changes sign, the cubic Hermite interpolant's extremum decides whether the step
-    holds a pair (a near-tangent pair between nodes is not lost: it is split at the extremum)."""
+    Every sign change of r between two nodes is one.  Where r keeps its sign at both ends of a step
+    but its slope changes sign toward zero inside, the step may hold a near-tangent pair: the
+    extremum of r inside the step is found on the re-stepped trajectory (golden section, to 1e-13 of
+    the step) and, if r changes sign there, the step is split at it into two brackets (a pair
+    between two nodes is not lost)."""
     cols = np.asarray(cols, dtype=int)
     r, drds = _node_residuals(td, fl, cols)
     S = fl.s[:, cols]
-    A, B, C = [], [], []
+    A, B, C, cand = [], [], [], []
     for i in range(cols.size):
         n = int(fl.count[cols[i]])
         ss, rr, dd = S[:n, i], r[:n, i], drds[:n, i]
         inside = (ss[1:] >= s_lo) & (ss[:-1] <= s_hi)
         fin = np.isfinite(rr[1:]) & np.isfinite(rr[:-1])
         for k in np.nonzero(inside & fin)[0]:
-            a, b, ra, rb = ss[k], ss[k + 1], rr[k], rr[k + 1]
+            ra, rb = rr[k], rr[k + 1]
             if ra == 0.0:
                 continue
             if np.sign(ra) != np.sign(rb):
-                A.append(a)
-                B.append(b)
+                A.append(ss[k])
+                B.append(ss[k + 1])
                 C.append(cols[i])
-            elif np.isfinite(dd[k]) and np.isfinite(dd[k + 1]) and dd[k] * dd[k + 1] < 0 and np.sign(dd[k]) == -np.sign(ra):
-                # Hermite cubic on [a, b]: its extremum
-                h = b - a
-                tt = np.linspace(0.0, 1.0, 65)[1:-1]
-                h00, h10, h01, h11 = 2 * tt**3 - 3 * tt**2 + 1, tt**3 - 2 * tt**2 + tt, -2 * tt**3 + 3 * tt**2, tt**3 - tt**2
-                val = h00 * ra + h10 * h * dd[k] + h01 * rb + h11 * h * dd[k + 1]
-                j = int(np.argmin(val * np.sign(ra)))
-                if np.sign(val[j]) != np.sign(ra):
-                    m_ = a + tt[j] * h
-                    A += [a, m_]
-                    B += [m_, b]
-                    C += [cols[i], cols[i]]
+            elif np.isfinite(dd[k]) and np.isfinite(dd[k + 1]) and dd[k] * dd[k + 1] < 0 \
+                    and np.sign(dd[k]) == -np.sign(ra):
+                cand.append((cols[i], ss[k], ss[k + 1], np.sign(ra)))
+    if cand:
+        cc = np.array([c[0] for c in cand], dtype=int)
+        lo = np.array([c[1] for c in cand])
+        hi = np.array([c[2] for c in cand])
+        sg = np.array([c[3] for c in cand])
+        fn = _residual_fn(td)
+
+        def g(x):                                    # sign(r at the ends) r: its minimum is the extremum
+            y = restep(td, fl, cc, x)
+            with np.errstate(all="ignore"):
+                return sg * fn(x, y, td.rhs(x, y[:5]))[0]
+
+        gr = 0.5 * (math.sqrt(5.0) - 1.0)
+        a, b = lo.copy(), hi.copy()
+        x1, x2 = b - gr * (b - a), a + gr * (b - a)
+        f1, f2 = g(x1), g(x2)
+        for _ in range(80):
+            left = f1 < f2
+            b = np.where(left, x2, b)
+            a = np.where(left, a, x1)
+            x2n = np.where(left, x1, a + gr * (b - a))
+            x1n = np.where(left, b - gr * (b - a), x2)
+            f2n = np.where(left, f1, np.nan)
+            f1n = np.where(left, np.nan, f2)
+            need1, need2 = np.isnan(f1n), np.isnan(f2n)
+            x1, x2 = x1n, x2n
+            if need1.any() or need2.any():
+                fx1, fx2 = g(x1), g(x2)
+                f1 = np.where(need1, fx1, f1n)
+                f2 = np.where(need2, fx2, f2n)
+            if np.all(b - a < 1e-13 * np.maximum(1.0, np.abs(a))):
+                break
+        xm = 0.5 * (a + b)
+        crossed = g(xm) < 0
+        for k in np.nonzero(crossed)[0]:
+            A += [lo[k], xm[k]]
+            B += [xm[k], hi[k]]
+            C += [cc[k], cc[k]]
     if not C:
         return np.array([], dtype=int), np.array([])
     Cc = np.array(C, dtype=int)
