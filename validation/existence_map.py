@@ -3,17 +3,19 @@
 Run:  python validation/existence_map.py [--quick] [--reading NAME] [--out DIR] [--jobs N]
 
 A. Over a grid of (alpha, holdup) with figure 9's other parameters, the number of
-   distinct flowing steady states the multiplicity search (bvp_chute.multiplicity)
-   finds; converged states that are not flows (plugs, nonphysical states) are counted
-   apart and never as flows.  Writes DIR/existence_map_fig9.csv and .png.
+   steady states the census (bvp_chute.solve.census) finds, each classed from its census profile;
+   states that are not flows (plugs, nonphysical and static states) are counted apart and never
+   as flows.  Writes DIR/existence_map_fig9.csv and .png.
 B. Conclusion (i) says steady flow down a rough, bumpy, frictional chute exists at any
    inclination.  For the frictional rough-wall cases of figures 3, 14 and 15
    (fig3_s0.4: mu = 0.41, s_hat = 0.4; fig14_mu0.2: mu = 0.2, s_hat = 0; fig15_mu0.2:
    mu = 0.2, s_hat = 0.4; H/d = 16 in the paper, holdup 8 here, mean nu 0.5), the number
    of flowing states found at alpha = 5 ... 60 deg.
 
-The counts are what the search found from its 24 starts; zero means none was found, not
-a proof that none exists (bvp_chute.energy proves non-existence where its bound applies).
+The counts are the census's: every zero of the wall residual at that holdup, the ends of the range
+certified by the dilute and packed limits (a cell whose census is not certified says so in the
+CSV).  The census runs without the collocation polish here (the classes are the census's own);
+``--method starts`` counts what the multi-start search of before reaches instead, for comparison.
 Writes DIR/existence_map.md (default DIR out/validation; ``--out validation/results``
 updates the committed results).
 """
@@ -28,19 +30,27 @@ import numpy as np
 
 from bvp_chute import ModelOptions
 from bvp_chute.model import READINGS
+from bvp_chute.solve.census import CensusOptions, census
 from bvp_chute.studies.multiplicity import find_all
 from bvp_chute.studies.parallel import executor_for, pmap
 from bvp_chute.model.scenes import BUILTIN
 
 
-def count(scene):
-    """(flowing states, other converged states) the multiplicity search finds, each as
-    (flow_rate, max_nu, verdict): plain tuples, so that cells can run in worker processes."""
+def count(task):
+    """(flowing states, other states, certified) of one cell, each state as (flow_rate, max_nu,
+    verdict): plain tuples, so that cells can run in worker processes."""
+    scene, method = task
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
-        sols = find_all(scene)
-    summary = [(s.state.flow_rate, s.state.max_nu, s.verdict) for s in sols]
-    return [x for x in summary if x[2] == "flowing"], [x for x in summary if x[2] != "flowing"]
+        if method == "census":
+            c = census(scene, options=CensusOptions(polish=False))
+            summary = [(st.flow_rate, st.max_nu, st.verdict) for st in c.states]
+            certified = all(e.certified for e in c.ends)
+        else:
+            sols = find_all(scene, method="starts")
+            summary = [(s.state.flow_rate, s.state.max_nu, s.verdict) for s in sols]
+            certified = False
+    return ([x for x in summary if x[2] == "flowing"], [x for x in summary if x[2] != "flowing"], certified)
 
 
 def main(argv=None):
@@ -49,6 +59,8 @@ def main(argv=None):
     ap.add_argument("--reading", choices=tuple(READINGS), default="derived")
     ap.add_argument("--out", default="out/validation", help="output folder (default out/validation)")
     ap.add_argument("--jobs", type=int, default=1, help="worker processes for the cells (default 1)")
+    ap.add_argument("--method", choices=("census", "starts"), default="census",
+                    help="how the states of a cell are found (default census; starts: the multi-start search)")
     args = ap.parse_args(argv)
     OUT = Path(args.out)
     OUT.mkdir(parents=True, exist_ok=True)
@@ -59,7 +71,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     grid = np.zeros((len(holdups), len(alphas)), dtype=int)
     other = np.zeros_like(grid)
-    rows = ["alpha_deg,holdup,n_flowing,n_not_flowing,flow_rates,max_nus,classes"]
+    rows = ["alpha_deg,holdup,n_flowing,n_not_flowing,certified,flow_rates,max_nus,classes"]
     cases = ("fig3_s0.4", "fig14_mu0.2", "fig15_mu0.2")
     angles = (5.0, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 42.75, 45.0, 50.0, 55.0, 60.0)
     if args.quick:
@@ -67,14 +79,14 @@ def main(argv=None):
     cells_a = [base.with_(alpha_deg=float(a), holdup=float(m)) for m in holdups for a in alphas]
     cells_b = [BUILTIN[c].with_(height=None, holdup=8.0, model=model, alpha_deg=a) for c in cases for a in angles]
     with executor_for(args.jobs) as ex:
-        counted = pmap(count, cells_a + cells_b, ex)
+        counted = pmap(count, [(c, args.method) for c in cells_a + cells_b], ex)
     res_a, res_b = counted[:len(cells_a)], counted[len(cells_a):]
     for i, m in enumerate(holdups):
         for j, a in enumerate(alphas):
-            flows, rest = res_a[i * len(alphas) + j]
+            flows, rest, cert = res_a[i * len(alphas) + j]
             grid[i, j], other[i, j] = len(flows), len(rest)
             allst = flows + rest
-            rows.append(f"{a:g},{m:g},{len(flows)},{len(rest)},"
+            rows.append(f"{a:g},{m:g},{len(flows)},{len(rest)},{cert},"
                         f"{' '.join(f'{x[0]:.6g}' for x in allst)},"
                         f"{' '.join(f'{x[1]:.4g}' for x in allst)},{' '.join(x[2] for x in allst)}")
         print(f"holdup {m:g}: {grid[i].tolist()}", flush=True)
@@ -85,7 +97,7 @@ def main(argv=None):
     fig = Figure(figsize=(7.4, 3.8))
     FigureCanvasAgg(fig)
     ax = fig.subplots()
-    top = max(3, int(grid.max()))
+    top = max(1, int(grid.max()))
     norm = BoundaryNorm(np.arange(-0.5, top + 1.0), 256)     # one colour per count: 0, 1, ..., top
     im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", norm=norm,
                    extent=(alphas[0] - 0.5, alphas[-1] + 0.5, -0.5, len(holdups) - 0.5))
@@ -97,19 +109,20 @@ def main(argv=None):
                     color="w" if grid[i, j] < 2 else "k")
     ax.set_xlabel(r"$\alpha$ (deg)")
     ax.set_ylabel(r"holdup $m$ (in $d$)")
-    ax.set_title(f"figure 9's parameters, reading {args.reading}: flowing states found\n"
-                 "(in brackets: converged states that are not flows)", fontsize=9)
+    ax.set_title(f"figure 9's parameters, reading {args.reading}: flowing states ({args.method})\n"
+                 "(+k: states that are not flows)", fontsize=9)
     cb = fig.colorbar(im, ax=ax, ticks=range(top + 1))
-    cb.set_label("flowing states found", fontsize=9)
+    cb.set_label("flowing states", fontsize=9)
     fig.tight_layout()
     fig.savefig(OUT / "existence_map_fig9.png", dpi=130)
     tA = time.perf_counter() - t0
 
     lines = ["# Existence of steady flow", "", "Generated by `python validation/existence_map.py"
-             + (" --quick" if args.quick else "") + f"` (--jobs {args.jobs}; {tA:.0f} s in all).", "",
+             + (" --quick" if args.quick else "") + f" --method {args.method}` (--jobs {args.jobs}; {tA:.0f} s in "
+             "all).", "",
              "## A. Figure 9's parameters over (alpha, holdup)", "",
-             f"Reading `{args.reading}`. Number of distinct flowing states found, and in brackets the converged "
-             "states that are not flows (plugs, nonphysical), never counted as flows (rows: holdup; columns: "
+             f"Reading `{args.reading}`. Number of flowing states ({args.method}), and after + the states that are "
+             "not flows (plugs, nonphysical, static), never counted as flows (rows: holdup; columns: "
              "alpha in deg); also `existence_map_fig9.csv`, `existence_map_fig9.png`.", "",
              "| holdup \\ alpha | " + " | ".join(f"{a:g}" for a in alphas) + " |",
              "|---|" + "---|" * len(alphas)]
@@ -122,7 +135,7 @@ def main(argv=None):
         sc = BUILTIN[c].with_(height=None, holdup=8.0, model=model)
         cells = []
         for j, a in enumerate(angles):
-            flows, rest = res_b[k * len(angles) + j]
+            flows, rest, _ = res_b[k * len(angles) + j]
             cells.append(str(len(flows)) + ("" if not flows else
                                             " (max nu " + ", ".join(f"{x[1]:.3g}" for x in flows) + ")")
                          + ("" if not rest else " + " + ", ".join(x[2] for x in rest)))

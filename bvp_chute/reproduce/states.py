@@ -18,12 +18,10 @@ measures
   fixed H(1e-2) (as the paper's figures compare their curves) and at fixed holdup (the
   same material).
 
-How the states are found.  Holdup given (figures 4, 5, 9, 10: holdup = stated mean nu x
-H/d): every distinct converged state of the multiplicity search
-(:func:`bvp_chute.studies.multiplicity.find_all`, 24 starts).  Height given: the same search
-at the start holdup 0.3 H, each state found followed by the height target along its own
-branch, together with what :func:`bvp_chute.solve` itself reaches; distinct results kept.
-A case where nothing converges has no state: that is what was found, not a proof.
+How the states are found: the census (:func:`bvp_chute.solve.census.census`), at the holdup
+(figures 4, 5, 9, 10: holdup = stated mean nu x H/d) or at the height, every state polished by
+collocation.  A case without a state says what the census showed (its certificate, and where
+flowing states do exist in the holdups searched).
 
 Results are plain records (:class:`StateRecord`, :class:`CaseResult`), JSON-ready, cached
 on disk by a key of the scene's parameters, the reading, the generated code's input hashes
@@ -50,12 +48,13 @@ from ..solve import SolverOptions, solve, solve_for_height
 from ..solve.continuation import warm_solve
 from ..solve.energy import existence_bound
 from ..solve.problem import Problem
+from ..solve.census import census
 from ..studies.multiplicity import find_all
 from .metrics import shape_metrics
 
 PRESETS = ("derived", "printed", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
-CACHE_VERSION = 5
+CACHE_VERSION = 6
 #: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
 #: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
 OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)
@@ -231,31 +230,38 @@ def _at_holdup(scene: Scene, holdup: float) -> Scene:
     return scene.with_(height=None, holdup=float(holdup))
 
 
-def _same_state(a, b) -> bool:
-    return all(abs(x - y) <= SAME_RTOL * max(abs(x), abs(y), 1e-12)
-               for x, y in ((a.holdup, b.holdup), (a.state.slip_velocity, b.state.slip_velocity)))
-
-
 # -- finding the states ------------------------------------------------------------------
 def find_states(scene: Scene, opt: SolverOptions) -> tuple[list, str]:
-    """(converged Solutions, note): every distinct converged state found for ``scene``."""
-    if scene.holdup is not None:
-        sols = [s for s in find_all(scene, opt) if s.status == "converged"]
-        note = "" if sols else "no start of the multiplicity search (24 starts) converged"
-        return sols, note
-    base = _at_holdup(scene, 0.3 * scene.height)
-    starts = [s for s in find_all(base, opt) if s.status == "converged"]
-    out = []
-    for s0 in starts:
-        s = solve_for_height(scene, opt, guess=s0)
-        if s.status == "converged" and not any(_same_state(s, o) for o in out):
-            out.append(s)
-    s = solve(scene, opt)
-    if s.status == "converged" and not any(_same_state(s, o) for o in out):
-        out.append(s)
-    note = "" if out else (f"no state: {len(starts)} converged state(s) at the start holdup {base.holdup:g}, none "
-                           f"reached H(1e-2) = {scene.height:g}; the solver's own target: {s.message[:200]}")
-    return out, note
+    """(converged Solutions, note): every steady state of ``scene``, from the census
+    (:mod:`bvp_chute.solve.census`), each polished by collocation.  With none, the note is the
+    census's verdict: what it showed, and where in the holdup range flowing states do exist."""
+    c = census(scene, solver=opt)
+    sols = [st.solution for st in c.states if st.solution is not None and st.solution.status == "converged"]
+    if sols:
+        return sols, ""
+    return [], census_verdict(c)
+
+
+def census_verdict(c) -> str:
+    """The census's verdict in words when it found no state: the certificate, and (for a height) the
+    range of H(surface_nu) the flowing states of the holdups searched span."""
+    if c.states:
+        return (f"the census found {len(c.states)} state(s), but the collocation polish converged for none: "
+                + "; ".join(st.flag for st in c.states))
+    where = f"holdup {c.holdups[0]:g}" if c.height is None else f"H({c.surface_nu:g}) = {c.height:g}"
+    text = f"no steady state at {where} (census: {c.certificate})"
+    cu = c.curve
+    if c.height is not None and len(cu.get("holdup", ())):
+        flow = (cu["class"] == "flowing") & np.isfinite(cu["height"])
+        lo, hi = c.holdups
+        if flow.any():
+            text = (f"no steady state at {where}; flowing states exist only for H(1e-2) "
+                    f"{cu['height'][flow].min():.4g}-{cu['height'][flow].max():.4g} (holdups "
+                    f"{cu['holdup'][flow].min():.4g}-{cu['holdup'][flow].max():.4g} of {lo:.3g}-{hi:.3g}; census: "
+                    f"{c.certificate})")
+        else:
+            text = f"no steady state at {where}; no flowing state for any holdup {lo:.3g}-{hi:.3g} (census: {c.certificate})"
+    return text
 
 
 # -- the extras of a flowing state -------------------------------------------------------

@@ -23,6 +23,7 @@ Modules, imported one way (helpers, then sections, then this entry point):
 ``appendices``    §4 Appendices A and B
 ``numerics``      §5 the computational model (51)-(65)
 ``system``        §6 the first-order system the solver integrates
+``census``        §6, continued: the census system from the free surface down
 ``readings``      §7 the named readings of the printed wall terms
 ``errata``        §8 the errata table (rows added by the sections above), §9 all checks
 """
@@ -33,6 +34,7 @@ from pathlib import Path
 import sympy as sp
 
 from .appendices import section_appendix_b
+from .census import section_census
 from .constitutive import section_constitutive, section_limits
 from .doc import Doc, Results, render_md, render_tex
 from .errata import section_errata, section_summary
@@ -63,6 +65,7 @@ def build_report():
     section_appendix_b(doc, R)
     section_numerics(doc, R)
     section_system(doc, R)
+    section_census(doc, R)
     section_readings(doc, R)
     section_errata(doc, R)
     section_summary(doc)
