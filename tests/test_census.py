@@ -264,3 +264,15 @@ def test_census_options_are_checked():
         census(_scene("fig9"), holdup=(3.0, 1.0))
     with pytest.raises(ValueError, match="height"):
         census(_scene("fig9"), height=-1.0)
+
+
+def test_a_state_whose_trajectory_only_just_reaches_the_wall_is_found():
+    """Figure 3's rough frictional wall at 35 deg, holdup 8: the multi-start search finds a plug
+    (slip 5.9745) whose trajectory reaches the wall where its neighbours on the grid blow up above it
+    (the flux diverges at a finite depth).  The census looks at the edge of the blow-up and finds it,
+    with the static state beside it; both ends are certified (the hot one: every trajectory blows up)."""
+    sc = _scene("fig3_s0.4", holdup=8.0, alpha_deg=35.0)
+    c = census(sc, options=FAST)
+    plugs = [st for st in c.states if st.verdict == "plug"]
+    assert len(plugs) == 1 and plugs[0].slip_velocity == pytest.approx(5.974468858, rel=1e-7)
+    assert all(e.certified for e in c.ends) and "blow up" in c.ends[0].note

@@ -14,7 +14,10 @@ ratio baseline/current is the speed-up.  The studies:
   counts must be identical; here also with ``--jobs 2``;
 * ``failing``: cold solves that find no flowing state (figures 5, 6, 8, 11 at 18 deg, 14 at
   mu = 0.1, 17 at r = 0.8, and figure 3 at 10 deg): the slowest single solve;
-* ``single``: 20 cold solves of figure 9 (the initial guess, the checks per rhs call).
+* ``single``: 20 cold solves of figure 9 (the census and its polish now; the initial guesses before);
+* ``census``: the census of figure 9's whole scene (holdups 0.1-20) in the library, and end to end as
+  ``chute census fig9 --holdup 0.1:20`` against the baseline's ``chute solve fig9 --all`` (24 starts at
+  one holdup), and a 15-angle map (figure 9's scene at 16-30 deg, each angle's whole solution set).
 
 Writes DIR/benchmark_studies.md and .json (default DIR out/validation; ``--out
 validation/results`` updates the committed table).
@@ -43,6 +46,25 @@ for n in names:
 sc = BUILTIN["fig3_s0"].with_(alpha_deg=10.0)
 t = time.perf_counter(); s = solve(sc); out["fig3_s0 at 10 deg"] = [time.perf_counter() - t, s.status]
 print(json.dumps(out))
+'''
+CENSUS = '''
+import time, warnings, json
+warnings.simplefilter("ignore")
+from bvp_chute import BUILTIN
+from bvp_chute.solve.census import census, CensusOptions
+opt = CensusOptions(polish=False)
+census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)          # imports and first-call costs
+t = time.perf_counter()
+c = census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)
+one = time.perf_counter() - t
+t = time.perf_counter()
+flowing = 0
+for a in range(16, 31):
+    ca = census(BUILTIN["fig9"].with_(alpha_deg=float(a)), holdup=(0.1, 20.0), options=opt)
+    flowing += int(sum(ca.curve["class"] == "flowing")) if len(ca.curve["holdup"]) else 0
+fifteen = time.perf_counter() - t
+print(json.dumps({"scene_s": one, "points": int(len(c.curve["holdup"])), "folds": [f.holdup for f in c.folds],
+                  "fifteen_s": fifteen, "fifteen_flowing_points": flowing}))
 '''
 SINGLE = '''
 import time, warnings, json
@@ -78,14 +100,14 @@ def main(argv=None):
     ap.add_argument("--baseline", required=True, help="a checkout of the code to compare with")
     ap.add_argument("--out", default="out/validation", help="output folder (default out/validation)")
     ap.add_argument("--quick", action="store_true", help="the existence map's --quick grid, sweep of 30 values")
-    ap.add_argument("--only", default="sweep,single,failing,existence",
+    ap.add_argument("--only", default="sweep,single,failing,existence,census",
                     help="comma-separated studies to run (default all); the others are kept from DIR's "
                     "benchmark_studies.json")
     args = ap.parse_args(argv)
     only = set(args.only.split(","))
-    bad = only - {"sweep", "single", "failing", "existence"}
+    bad = only - {"sweep", "single", "failing", "existence", "census"}
     if bad:
-        raise SystemExit(f"--only = {args.only!r} is not valid; allowed: sweep, single, failing, existence")
+        raise SystemExit(f"--only = {args.only!r} is not valid; allowed: sweep, single, failing, existence, census")
     base = Path(args.baseline).resolve()
     if not (base / "bvp_chute").is_dir():
         raise SystemExit(f"--baseline = {args.baseline!r} is not valid; allowed: a checkout holding bvp_chute/")
@@ -122,6 +144,14 @@ def main(argv=None):
         if "failing" in only:
             res["failing"]["slowest"] = {s: max(v[0] for v in res["failing"][s].values())
                                          for s in ("baseline", "current")}
+        if "census" in only:
+            dt, p = run([py, "-c", CENSUS], HERE, tmp)
+            lib = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else p.stderr[-500:]
+            cur, _ = run([py, "-m", "bvp_chute", "census", "fig9", "--holdup", "0.1:20", "--out", "cen"], HERE, tmp)
+            base_all, _ = run([py, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", "all"], sides["baseline"], tmp)
+            res["census"] = dict(library=lib, cli_census_s=cur, baseline_solve_all_s=base_all,
+                                 ratio=base_all / cur)
+            print("census", res["census"], flush=True)
         if "existence" in only:
             quick = ["--quick"] if args.quick else []
             r, out = {}, {}
@@ -144,12 +174,12 @@ def main(argv=None):
     outdir = Path(args.out)
     outdir.mkdir(parents=True, exist_ok=True)
     (outdir / "benchmark_studies.json").write_text(json.dumps(res, indent=1, default=str))
-    missing = [k for k in ("sweep", "single", "failing", "existence") if k not in res]
+    missing = [k for k in ("sweep", "single", "failing", "existence", "census") if k not in res]
     if missing:       # --only into a folder that holds no earlier results of the others
         print(f"wrote {outdir / 'benchmark_studies.json'}; no table: it needs every study, and "
               f"{', '.join(missing)} {'has' if len(missing) == 1 else 'have'} no result in {outdir}")
         return
-    e, s, f, g = res["existence"], res["sweep"], res["failing"], res["single"]
+    e, s, f, g, cz = res["existence"], res["sweep"], res["failing"], res["single"], res["census"]
     lines = ["# What the studies cost: this checkout against a baseline, in one run", "",
              f"Generated by `python validation/benchmark_studies.py --baseline ...{' --quick' if args.quick else ''}`.",
              "Wall times of whole commands (subprocesses), baseline and current run one after the other on the "
@@ -167,7 +197,13 @@ def main(argv=None):
              f"{f['slowest']['baseline'] / f['slowest']['current']:.1f}x | default budgets |",
              f"| one cold solve of fig9 (mean of 20) | {g['baseline']['per_solve_s'] * 1e3:.1f} ms | "
              f"{g['current']['per_solve_s'] * 1e3:.1f} ms | {g['ratio']:.2f}x | slip differs by "
-             f"{abs(g['current']['slip'] / g['baseline']['slip'] - 1):.1e} (relative) |", "",
+             f"{abs(g['current']['slip'] / g['baseline']['slip'] - 1):.1e} (relative) |",
+             f"| every state of fig9, holdups 0.1-20: `chute census fig9 --holdup 0.1:20` against the baseline's "
+             f"`chute solve fig9 --all` (one holdup) | {cz['baseline_solve_all_s']:.1f} | {cz['cli_census_s']:.1f} | "
+             f"{cz['ratio']:.2f}x | end to end; in the library the census of the scene takes "
+             f"{cz['library']['scene_s']:.2f} s ({cz['library']['points']} states, folds at "
+             + ", ".join(f"{x:.8g}" for x in cz['library']['folds']) + "); 15 angles (16-30 deg), each angle's whole "
+             f"solution set: {cz['library']['fifteen_s']:.1f} s |", "",
              "Failing solves (s, status):", "", "| scene | baseline | current |", "|---|---|---|"]
     for k in f["current"]:
         b, c = f["baseline"][k], f["current"][k]

@@ -1,10 +1,18 @@
 """One picture per figure of the paper, in its layout: panels (a)-(c) as captioned, one row per reading.
 
-Profiles are drawn against eta = y/d (vertical, as in the paper) up to 1.1 x the largest
-H(1e-2) of the flowing states in the row.  Each flowing state has its own colour (a curve
-with several states is labelled [1], [2], ...); plugs are dashed and nonphysical states
-dotted, both grey and labelled with their class.  A row with no converged state says so.  The horizontal tick
-on each flowing curve marks H(1e-2).
+What each picture answers: which states each reading has for the figure's curves, what they look
+like, and where they stand against what the paper states.
+
+* Profiles are drawn against eta = y/d (vertical, as in the paper) up to 1.15 x the largest H(1e-2)
+  of the flowing states in the row (or the paper's stated H, if larger), in the scalings of (26):
+  u/(gd)^1/2, nu, w = k^1/2/(gd)^1/2, and N, S, eps, P, K with theirs.
+* One style per state kind in every picture: a single-curve figure colours by kind (dense flowing
+  blue, dilute flowing orange); a figure whose curves vary a parameter colours by curve, the same
+  colour in every row; the line style is the class (solid flowing, dashed plug, dotted nonphysical,
+  dash-dot static).  Every legend entry names the curve, the regime and the class, and H(1e-2).
+* The paper's stated height (and mean nu, where it states one) is a thin black line in every panel.
+* A reading or a curve without a state gets no empty panel: the line under the figure says, for each
+  reading, which curves have no state and why (the census's verdict).
 """
 from __future__ import annotations
 
@@ -15,73 +23,111 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .cases import FIELD_LABELS, curve_label
+from .cases import curve_label
 
-STYLES = {"flowing": dict(lw=1.6), "plug": dict(color="0.5", ls="--", lw=1.1),
-          "nonphysical": dict(color="0.5", ls=":", lw=1.3)}
+#: line style per class
+CLASS_LS = {"flowing": "-", "plug": "--", "nonphysical": ":", "static": "-."}
+#: colour per regime of a flowing state in a single-curve figure
+KIND_COLOURS = {"dense": "C0", "dilute": "C1"}
+NOT_FLOW = "0.45"
+#: axis labels with the scalings of (26), as every other picture of the package
+LABELS = {"u": r"$u/(gd)^{1/2}$", "nu": r"$\nu$", "w": r"$w = k^{1/2}/(gd)^{1/2}$", "N": r"$N/\rho_0 dg$",
+          "S": r"$S/\rho_0 dg$", "dissipation": r"$\hat\epsilon$", "production": r"$\hat P = S\,du/dy$",
+          "K": r"$K/\rho_0 (dg)^{3/2}$"}
+#: what the paper states of each figure: H/d, and the mean nu where it gives one (§6, captions)
+STATED = {3: (16.0, None), 4: (20.0, 0.641), 5: (6.0, 0.547), 6: (9.0, None), 7: (25.0, None), 8: (30.0, None),
+          9: (23.0, 0.107), 10: (14.0, 0.444), 11: (20.0, None), 12: (20.0, None), 13: (20.0, None), 14: (16.0, None),
+          15: (16.0, None), 16: (16.0, None), 17: (20.0, None), 18: (20.0, None), 19: (20.0, None)}
 
 
-def _top(states):
+def _top(states, H_paper):
     Hs = [s.H["0.01"] for s in states if s.flowing and math.isfinite(s.H["0.01"])]
     if not Hs:
         Hs = [s.H["0.01"] for s in states if math.isfinite(s.H["0.01"])]
-    return 1.1 * max(Hs) if Hs else None
+    Hs = Hs + ([H_paper] if H_paper else [])
+    return 1.15 * max(Hs) if Hs else None
+
+
+def _regime(s) -> str:
+    return "dense" if s.max_nu >= 0.3 else "dilute"
+
+
+def _why(case) -> str:
+    note = getattr(case, "note", "") or ""
+    return note.split(" (census:")[0].split("; census:")[0] if note else "no steady state"
 
 
 def plot_figure(spec, results: dict, path: Path) -> Path:
     """``results``: reading -> [(scene name, CaseResult)] in curve order.  Writes ``path`` (PNG)."""
-    readings = list(results)
+    H_paper, nu_paper = STATED.get(spec.number, (None, None))
+    readings = [rd for rd in results if any(c.states for _, c in results[rd])]
+    none_lines = []
+    for rd in results:
+        empty = [(name, case) for name, case in results[rd] if not case.states]
+        if empty:
+            none_lines.append(f"{rd}: " + "; ".join(f"{curve_label(spec, name)}: {_why(case)}" for name, case in empty))
     ncol = len(spec.panels)
-    fig = Figure(figsize=(3.6 * ncol + 1.2, 3.3 * len(readings) + 0.6))
+    nrow = max(1, len(readings))
+    fig = Figure(figsize=(3.7 * ncol + 1.6, 3.3 * nrow + 1.0 + 0.16 * len(none_lines)))
     FigureCanvasAgg(fig)
-    axes = np.atleast_2d(fig.subplots(len(readings), ncol, squeeze=False))
+    axes = np.atleast_2d(fig.subplots(nrow, ncol, squeeze=False))
+    curves_all = list(dict.fromkeys(name for rd in results for name, _ in results[rd]))
+    multi = len(curves_all) > 1
+    curve_colour = {name: f"C{k % 10}" for k, name in enumerate(curves_all)}
     for i, rd in enumerate(readings):
         curves = results[rd]
         states = [s for _, c in curves for s in c.states]
-        top = _top(states)
+        top = _top(states, H_paper)
         for j, f in enumerate(spec.panels):
             ax = axes[i, j]
-            k = 0                                   # one colour per flowing state, in curve order
             for name, case in curves:
                 many = len(case.states) > 1
                 for n, s in enumerate(case.states):
-                    colour = f"C{k % 10}"
-                    k += s.flowing
                     eta = np.asarray(s.profile["eta"])
                     y = np.asarray(s.profile[f])
                     keep = eta <= top if top else slice(None)
-                    st = dict(STYLES[s.verdict])
-                    if s.flowing:
-                        st["color"] = colour
-                    lab = curve_label(spec, name) + (f" [{n + 1}]" if many else "")
-                    if not s.flowing:
-                        lab += f" ({s.verdict})"
-                    ax.plot(y[keep], eta[keep], label=lab, **st)
-                    if s.flowing and math.isfinite(s.H["0.01"]):
-                        ax.plot([np.interp(s.H["0.01"], eta, y)], [s.H["0.01"]], marker="_", ms=9, color=colour)
-            if not states:
-                ax.text(0.5, 0.5, "no converged state", transform=ax.transAxes, ha="center", va="center",
-                        color="0.4")
-                ax.set_xticks([])
-                ax.set_yticks([])
-            elif j == 0:
-                missing = [curve_label(spec, name) for name, case in curves if not case.states]
-                if missing:
-                    ax.text(0.97, 0.97, "no converged state:\n" + "\n".join(missing), transform=ax.transAxes,
-                            ha="right", va="top", fontsize=7, color="0.4")
+                    colour = curve_colour[name] if multi else (KIND_COLOURS[_regime(s)] if s.flowing else NOT_FLOW)
+                    H = s.H["0.01"]
+                    lab = (f"{curve_label(spec, name)}{f' [{n + 1}]' if many else ''}: {_regime(s)} {s.verdict}"
+                           + (f", H(1e-2) = {H:.3g}" if math.isfinite(H) else ""))
+                    ax.plot(y[keep], eta[keep], color=colour, ls=CLASS_LS.get(s.verdict, "-"),
+                            lw=1.6 if s.flowing else 1.2, label=lab)
+                    if math.isfinite(H) and (top is None or H <= top):
+                        ax.plot([np.interp(H, eta, y)], [H], marker="_", ms=9, color=colour)
+            if H_paper:
+                ax.axhline(H_paper, color="k", lw=0.7, ls=(0, (4, 3)),
+                           label=f"paper: H/d = {H_paper:g}" if j == 0 else None)
+            if nu_paper and f == "nu":
+                ax.axvline(nu_paper, color="k", lw=0.7, ls=(0, (1, 2)), label=f"paper: mean nu = {nu_paper:g}")
+            if top:
+                ax.set_ylim(0, top)
             ax.grid(alpha=0.3)
-            if i == len(readings) - 1:
-                ax.set_xlabel(f"({'abc'[j]}) {FIELD_LABELS[f]}")
+            ax.tick_params(labelsize=8)
+            if i == nrow - 1:
+                ax.set_xlabel(f"({'abc'[j]}) {LABELS.get(f, f)}", fontsize=9)
             if j == 0:
-                ax.set_ylabel(f"{rd}\n" + r"$\eta = y/d$")
-        handles, labels = axes[i, 0].get_legend_handles_labels()
-        if handles:
-            axes[i, ncol - 1].legend(handles, labels, fontsize=7, loc="best")
+                ax.set_ylabel(f"{rd}\n" + r"$\eta = y/d$", fontsize=9)
+        # one legend per row, beside the last panel (outside the axes: never over the data)
+        handles, labels = [], []
+        for ax in axes[i]:
+            for h, l in zip(*ax.get_legend_handles_labels()):
+                if l not in labels:
+                    handles.append(h)
+                    labels.append(l)
+        axes[i, ncol - 1].legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                                 frameon=False)
+    if not readings:
+        for ax in axes.ravel():
+            ax.set_visible(False)
     fig.suptitle(f"Figure {spec.number}: {spec.caption}", fontsize=9, wrap=True)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    if none_lines:
+        fig.text(0.01, 0.005, "No state: " + " | ".join(none_lines), fontsize=7, color="0.3", wrap=True,
+                 va="bottom")
+    bottom = min(0.4, 0.035 * (1 + len(none_lines)) * 3.0 / nrow) if none_lines else 0.0
+    fig.tight_layout(rect=(0, bottom, 1, 0.96))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
     return path
 
 
@@ -134,7 +180,7 @@ def plot_existence(scan: dict, path: Path) -> Path:
                Line2D([], [], color="C2", label="m_min"),
                Line2D([], [], marker="o", color="C0", ls="none", label="solver: flowing"),
                Line2D([], [], marker="s", color="0.5", ls="none", label="solver: plug/nonphysical"),
-               Line2D([], [], marker="x", color="k", ls="none", label="solver: nothing converged")]
+               Line2D([], [], marker="x", color="k", ls="none", label="census: no steady state")]
     fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle("Where steady flow can exist: figure 3's walls (mu = 0.41, r = 0.84, d_hat = 1), "
                  f"energy bound and solver (multiplicity search at holdup {m_scan:g})", fontsize=9)

@@ -99,7 +99,8 @@ def summary_table(cases: dict, stated_figs) -> list:
             fig = ", ".join(map(str, figs))
             name = case.scene + (f" (= {', '.join(case.same_as)})" if case.same_as else "")
             if not case.states:
-                lines.append(f"| {fig} | {name} | `{rd}` | - | none | - | - | - | nothing converged; energy bound: "
+                verdict = case.note.split(" (census:")[0].split("; census:")[0] if case.note else "no steady state"
+                lines.append(f"| {fig} | {name} | `{rd}` | - | none | - | - | - | {verdict} (census); energy bound: "
                              f"{case.bound['statement']} | - | - |")
                 continue
             for i, s in enumerate(case.states):
@@ -110,7 +111,7 @@ def summary_table(cases: dict, stated_figs) -> list:
 
 
 def counts_table(cases: dict) -> list:
-    lines = ["| reading | distinct sets | a flowing state | a plug only | a nonphysical state only | nothing converged |"
+    lines = ["| reading | distinct sets | a flowing state | a plug only | a nonphysical state only | no steady state (census) |"
              " flowing states (all sets) | closure-sensitive of those |", "|---|---|---|---|---|---|---|---|"]
     for rd, by in cases.items():
         d = _distinct(by)

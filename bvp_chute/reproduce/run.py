@@ -100,9 +100,14 @@ def figure_verdict(spec, by: dict) -> tuple:
     return (f"partly: a flowing state for {k} of {n} curves", why)
 
 
+def _short(note: str) -> str:
+    """The census verdict without its certificate's details (the part before "(census:")."""
+    return note.split(" (census:")[0].split("; census:")[0] if note else "census"
+
+
 def _why_none(case) -> str:
     if case.verdict == "nothing":
-        return f"nothing converged; energy bound: {case.bound['statement']}"
+        return f"no steady state ({_short(case.note)}); energy bound: {case.bound['statement']}"
     return "only " + ", ".join(f"{s.verdict} ({s.reasons[0] if s.reasons else ''})" for s in case.states)
 
 
@@ -126,7 +131,7 @@ def figure_section(spec, cases: dict, png: str, csv_path: str) -> str:
             head = f"| `{rd}` | {verdict} |" if first else "| | |"
             first = False
             if not case.states:
-                lines.append(f"{head} {curve_label(spec, name)} | - | nothing converged | | | | | | |")
+                lines.append(f"{head} {curve_label(spec, name)} | - | no steady state (census) | | | | | | |")
                 continue
             for i, s in enumerate(case.states):
                 lines.append(f"{head} {curve_label(spec, name)} | {i + 1} | {s.verdict} | {_fmt(s.holdup, '.4g')} | "

@@ -43,7 +43,7 @@ def _nothing(case) -> str:
     if case is None:
         return "not solved"
     if case.verdict == "nothing":
-        return f"no flowing state: nothing converged ({case.bound['statement']})"
+        return f"no flowing state: the census shows no steady state ({case.bound['statement']})"
     return (f"no flowing state: only {', '.join(sorted({s.verdict for s in case.states}))} state(s) "
             f"({case.bound['statement']})")
 

@@ -151,7 +151,7 @@ class CaseResult:
     bound : dict
         The existence bound (:func:`bvp_chute.solve.existence_bound`): case, statement, min_holdup.
     note : str
-        What was tried when nothing converged.
+        With no state: what the census showed (its verdict in words, with the certificate).
     seconds : float
     """
 

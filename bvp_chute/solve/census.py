@@ -46,7 +46,7 @@ from .attempt import FROZEN_W, run, to_solution
 from .options import SolverOptions
 from .problem import Problem
 from .solution import DENSE_NU, SURFACE_NUS, ByNu, Solution
-from .topdown import PHI_BLOWUP, Q_BLOWUP, TopDown, fly, restep
+from .topdown import Q_BLOWUP, TopDown, fly, restep
 
 #: Census and collocation must agree to this (relative) in slip, surface velocity and H(1e-2).
 AGREE_RTOL = 1e-8
@@ -265,7 +265,7 @@ def _stop_residual(td: TopDown, fl, k, s_k):
         s_last = fl.s[fl.count[cols] - 1, cols]
         with np.errstate(all="ignore"):
             r_last = np.asarray(td.residual(s_last, last[0], last[1])[0], dtype=float)
-        blown = (fl.end[cols] < s_k) & (last[0] > PHI_BLOWUP) & (np.exp(s_last) * np.abs(last[1]) > Q_BLOWUP)
+        blown = (fl.end[cols] < s_k) & (np.exp(s_last) * np.abs(last[1]) > Q_BLOWUP)
         r[cols[blown]] = np.copysign(np.inf, r_last[blown])
     return r
 
@@ -311,6 +311,8 @@ def _dip_crosses(lw3, r3):
     return (np.sign(rv) != np.sign(rb)) or abs(rv) < 0.25 * abs(rb) and a < xv < c
 
 
+#: the edge of a blow-up is looked at this many times, EDGE_POINTS trajectories each time
+EDGE_LEVELS, EDGE_POINTS = 5, 15
 #: points per bracket in the refinement: Chebyshev-Lobatto nodes in ln w_top
 CLUSTER = 12
 #: refinement passes at most (each narrows a bracket to about 1/CLUSTER of itself if the
@@ -460,11 +462,16 @@ def _end_certified(r_tail, r_lim):
     has the sign of the limit and either is already within half the limit's distance from zero
     of it (|r - r_lim| < |r_lim|/2: it cannot reach zero and come back), or grows in size toward
     the end over the whole last decade with |r_lim| beyond it (the limit is infinite or larger:
-    the linear grouping of B makes R -> -infinity at packing)."""
+    the linear grouping of B makes R -> -infinity at packing), or the whole last decade blows up above
+    the wall with the sign of a limit that blows up too (no trajectory there reaches the wall)."""
     r_tail = np.asarray(r_tail, dtype=float)
     r_end = r_tail[-1]
-    if not (np.all(np.isfinite(r_tail)) and math.isfinite(r_lim)) or np.sign(r_end) != np.sign(r_lim) \
-            or r_end == 0:
+    if np.isnan(r_lim) or np.isnan(r_tail).any() or np.sign(r_end) != np.sign(r_lim) or r_end == 0:
+        return False
+    if math.isinf(r_end):
+        # the trajectories there blow up above the wall, as the limit does: none of them reaches it
+        return bool(np.all(np.sign(r_tail) == np.sign(r_end)) and math.isinf(r_lim))
+    if not np.all(np.isfinite(r_tail)):
         return False
     if abs(r_end - r_lim) < 0.5 * abs(r_lim):
         return True
@@ -784,6 +791,22 @@ def _census_at(scene, m, opt, solver):
         trajectories += new.size
         order = np.argsort(np.concatenate([lw, new]))
         lw, r = np.concatenate([lw, new])[order], np.concatenate([r, rn])[order]
+    # the edges of a blow-up: where a trajectory that reaches the wall neighbours one that blew up
+    # above it, r tends to -+infinity toward the edge and a pair of zeros can sit between the two
+    # (a state whose trajectory only just reaches the wall): look closer, EDGE_POINTS at a time,
+    # toward the edge, until a sign change shows or the interval is below the resolution
+    for _ in range(EDGE_LEVELS):
+        fin = np.isfinite(r)
+        edges = [i for i in range(lw.size - 1) if fin[i] != fin[i + 1] and not np.isnan(r[i:i + 2]).any()
+                 and lw[i + 1] - lw[i] > opt.resolution
+                 and np.sign(r[i]) == np.sign(r[i + 1])]
+        if not edges:
+            break
+        new = np.concatenate([np.linspace(lw[i], lw[i + 1], EDGE_POINTS + 2)[1:-1] for i in edges])
+        rn, _ = _residual_at(td, np.exp(new), s_m, opt.rtol_scan)
+        trajectories += new.size
+        order = np.argsort(np.concatenate([lw, new]))
+        lw, r = np.concatenate([lw, new])[order], np.concatenate([r, rn])[order]
     idx, exact, dips = _brackets(lw, r)
     brackets = [(lw[i], lw[i + 1]) for i in idx] + [(lw[i] - 1e-6, lw[i] + 1e-6) for i in exact]
     found = _refine(td, s_m, brackets, opt)
@@ -799,7 +822,10 @@ def _census_at(scene, m, opt, solver):
 def _end(side, w_end, r_end, r_lim, ok, m, cap):
     limit = "dilute" if side == "hot" else "packed"
     beyond = "above" if side == "hot" else "below"
-    if ok:
+    if ok and math.isinf(r_end):
+        note = (f"no zero for w_top {beyond} {w_end:.3g}: the trajectories there blow up above the wall "
+                f"(the flux diverges), as the {limit} limit does")
+    elif ok:
         note = (f"no zero for w_top {beyond} {w_end:.3g}: r = {r_end:.3g} there, on its way to the {limit}-limit "
                 f"residual {r_lim:.3g} of the same sign")
     else:

@@ -39,10 +39,10 @@ from .problem import Problem
 PHI_CLIP = 230.0
 #: nu at the start of every trajectory: the free-surface series holds there to about this
 START_NU = 1e-12
-#: a trajectory packed to a gap below e^-PHI_BLOWUP (3e-7: deep in the jammed region, JAM_GAP = 1e-5)
-#: whose |Q| = |K|/(N w) exceeds Q_BLOWUP (physical values are O(1)) is blowing up: the flux diverges
-#: at a finite depth.  It ends there, and the census keeps the sign of its residual below.
-PHI_BLOWUP, Q_BLOWUP = 15.0, 100.0
+#: a trajectory whose |Q| = |K|/(N w) exceeds this (physical values are O(1): Q tends to a constant
+#: even in a runaway-heated layer) is blowing up: the flux diverges at a finite depth.  It ends there,
+#: and the census keeps the sign of its residual below.
+Q_BLOWUP = 100.0
 #: a trajectory whose step falls below this (times max(1, |s|)) ends there (``Flights.end``)
 MIN_STEP = 1e-9
 #: below this nu a trajectory is in the dilute limit (module docstring)
@@ -322,9 +322,9 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
                 nxt[hit] += 1
             done = acc[s[acc] >= s_end]
             active[done] = False
-            # packed beyond PHI_BLOWUP with |Q| = N |Qh| beyond Q_BLOWUP: the energy flux diverges at a
-            # finite depth (the column packs with K -> -infinity); the trajectory ends there
-            blown = acc[(y[0, acc] > PHI_BLOWUP) & (np.exp(s[acc]) * np.abs(y[1, acc]) > Q_BLOWUP)]
+            # |Q| = N |Qh| beyond Q_BLOWUP: the energy flux diverges at a finite depth (a column that packs
+            # with K -> -infinity, or a dilute one whose production outruns its dissipation); it ends there
+            blown = acc[np.exp(s[acc]) * np.abs(y[1, acc]) > Q_BLOWUP]
             active[blown] = False
             end[blown] = s[blown]
         if dead.size:
@@ -371,4 +371,4 @@ def _step(rhs, s, y, f, h, last=True):
     return y_new, K
 
 
-__all__ = ["Flights", "NU_DILUTE", "PHI_BLOWUP", "PHI_CLIP", "Q_BLOWUP", "START_NU", "TopDown", "fly", "restep"]
+__all__ = ["Flights", "NU_DILUTE", "PHI_CLIP", "Q_BLOWUP", "START_NU", "TopDown", "fly", "restep"]
