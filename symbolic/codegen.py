@@ -382,7 +382,7 @@ def topdown_module() -> str:
     series = [ts.beta, ts.q1, ts.u1, ts.w2]
     exprs = [e.subs(dict(zip(lim_syms, [lim[n] for n in TD.LIMIT_NAMES]))) for e in series]
     needed = _needed(exprs) - {"chi0"}
-    body = [f"def top_series(p, closure):",
+    body = ["def top_series(p, closure):",
             '    """The free-surface series (beta, q1, u1, w2): w ~ w_top N^beta (1 + w2 N^2), Qh -> q1,\n'
             '    U ~ u1 w_top N^(1 + beta) as N -> 0 (w2: without the concentration-gradient flux; beta = 0 then)."""']
     body += _unpack(S.PARAM_NAMES, needed, "p")

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 23983d4981611bbef80ae7d86251db23b334391dfcb4248e6d2d1792e8e7c45a
+# INPUT_HASH: 96f2a225fe2e1e1acf881041882bbf07ab67cc1c05d7761c8a8d61ce026f0b3b
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 563bf3e741b25ef09dc9753c9174ee1485bd6f822da2bb005b94581bc9d82bfc
+# INPUT_HASH: a96ac869407984d5ab87ce0e35b46e50f316d0da3c28e4b725b846f21f548d4a
 
 from scipy.special import expit
 

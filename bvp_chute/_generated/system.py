@@ -5,7 +5,7 @@ and their Jacobians, written in the coefficients of ``coefficients.py`` (each ev
 node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),
 as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 891c59eae18507d7e69826176e0491fcb092d22a51e1161ceefd0c6b6f6e7b7d
+# INPUT_HASH: b3f753d51f7fcabb51021515b743f6fd8e06678277d54afa38e959a450b0510f
 
 import numpy
 

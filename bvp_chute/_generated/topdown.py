@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: 66523f31c67f74976bda4ff96a9f7827d87b282973e8aec281b168b4d8f3a3d2
+# INPUT_HASH: 2368e08481bc5171a488916732229a1960f4da1aa8bf9adaa3b1618293c08fa4
 
 import numpy
 

@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: 3aa4c7ca2fe1da90cd1d7d35cc71cdf9bbe072b9497f9b43132001300a334156
+# INPUT_HASH: a27591231947bb3ce7e205b1a82b9bd31231e16525150989a6747c85a1b7b16a
 
 import numpy
 

@@ -394,35 +394,21 @@ def _poly_root(fit, a, b, lo, hi):
 
 
 def _member_state(td, fl, cols, x, r, a, b, s_m, root, converged):
-    """The numbers at the zero ``root`` interpolated over the bracket's members; class and profile
-    from the member nearest to it."""
+    """The state at the zero ``root``: its numbers interpolated over the bracket's members, class and
+    profile from the member nearest to it (:func:`_interpolated_state`); the interpolation's error
+    estimate (against the interpolant two degrees lower) and the residual's slope there."""
     members = _numbers(td, fl, cols, np.full(cols.size, s_m), np.exp(x))
-    near = int(np.argmin(np.abs(x - root)))
-    st = dict(members[near])
+    st = _interpolated_state(members, x, a, b, root, CLUSTER - 1)
+    t = (2 * root - (a + b)) / (b - a)
     err = 0.0
-    for key in NUMBER_FIELDS:
-        v = np.array([mm[key] for mm in members], dtype=float)
+    for key in ("slip_velocity", "surface_velocity", "flow_rate", "height"):     # max_nu is a node maximum
+        v = np.array([mm[key][1e-2] if key == "height" else mm[key] for mm in members], dtype=float)
         if np.all(np.isfinite(v)):
-            hi_fit = _cheb_fit(x, v, a, b, CLUSTER - 1)
-            lo_fit = _cheb_fit(x, v, a, b, CLUSTER - 3)
-            t = (2 * root - (a + b)) / (b - a)
-            st[key] = float(hi_fit(t))
-            err = max(err, abs(float(hi_fit(t) - lo_fit(t))) / max(abs(st[key]), 1e-300))
-    for key in ("height", "mean_nu"):
-        vals = {}
-        for nu_s in SURFACE_NUS:
-            v = np.array([mm[key][nu_s] for mm in members], dtype=float)
-            if np.all(np.isfinite(v)):
-                t = (2 * root - (a + b)) / (b - a)
-                vals[nu_s] = float(_cheb_fit(x, v, a, b, CLUSTER - 1)(t))
-                if key == "height" and nu_s == 1e-2:
-                    lo_v = float(_cheb_fit(x, v, a, b, CLUSTER - 3)(t))
-                    err = max(err, abs(vals[nu_s] - lo_v) / max(abs(vals[nu_s]), 1e-300))
-            else:
-                vals[nu_s] = st[key][nu_s]
-        st[key] = ByNu(vals)
-    st["w_top"] = float(np.exp(root))
-    slope = float(_cheb_fit(x, r, a, b, CLUSTER - 1).deriv()((2 * root - (a + b)) / (b - a)) * 2 / (b - a))
+            lo_v = float(_cheb_fit(x, v, a, b, CLUSTER - 3)(t))
+            hi_v = st[key][1e-2] if key == "height" else st[key]
+            err = max(err, abs(hi_v - lo_v) / max(abs(hi_v), 1e-300))
+    slope = float(_cheb_fit(x, r, a, b, CLUSTER - 1).deriv()(t) * 2 / (b - a))
+    near = int(np.argmin(np.abs(x - root)))
     return root, st, slope, err, fl, int(cols[near]), converged
 
 
@@ -435,23 +421,6 @@ W_HOT_LIMIT, W_COLD_LIMIT = 1e60, 1e-60
 #: the free-surface Qh in the clipped state, the other solution of the Qh equation (~1/N) has
 #: decayed by e^-40 there (docs/derivation.md, "The census")
 LIMIT_LEAD = 40.0
-
-
-def _limit_residuals(td, s_values, rtol):
-    """(r_hot, r_cold) at ``s_values``: the residuals of the dilute-limit and packed-limit
-    trajectories, which every trajectory approaches as w_top -> infinity or 0."""
-    s_values = np.atleast_1d(np.asarray(s_values, dtype=float))
-    s0 = float(s_values.min()) - LIMIT_LEAD
-    fl = fly(td, [W_HOT_LIMIT, W_COLD_LIMIT], float(s_values.max()), rtol=rtol, quadratures=False,
-             s_start=[s0, s0])
-    out = np.full((2, s_values.size), np.nan)
-    for k in range(2):
-        ok = s_values <= fl.end[k]
-        if ok.any():
-            y = restep(td, fl, np.full(int(ok.sum()), k), s_values[ok])
-            with np.errstate(all="ignore"):
-                out[k, ok] = td.residual(s_values[ok], y[0], y[1])[0]
-    return out[0], out[1]
 
 
 def _end_certified(r_tail, r_lim):
@@ -683,6 +652,8 @@ def _finish(scene, found, td, opt, solver):
         sol, agree, flag = None, math.nan, ""
         if not conv:
             flag = f"the refinement in w_top did not converge in {REFINE_PASSES} passes"
+        elif err > 0.1 * AGREE_RTOL:
+            flag = f"the census's numbers are interpolated with an estimated error of {err:.1e}"
         if opt.polish:
             sol, agree = _polish(scene, st, td, fl, col, solver)
             if sol.state is None:

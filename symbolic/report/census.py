@@ -6,7 +6,7 @@ import sympy as sp
 
 from .. import system as Sy
 from .. import topdown as TD
-from .checks import L, fnum, is_zero
+from .checks import L, is_zero
 from .doc import Doc, Results
 
 
