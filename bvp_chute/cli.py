@@ -13,8 +13,9 @@
     chute extremes [--out DIR]           the robustness grid
 
 Every command takes ``--json`` (one JSON document on stdout) and ``--quiet``; every command
-that writes a folder records ``DIR/run.json`` (:mod:`bvp_chute.io.runlog`) and removes its
-own earlier files there first.  ``chute --version`` prints the version and commit.
+that writes a folder records in ``DIR/run.json`` exactly the files it wrote, with their checksums
+(:mod:`bvp_chute.io.runlog`), and first removes those of its previous run there that are
+unchanged, nothing else.  ``chute --version`` prints the version and commit.
 
 SCENE is a path to a TOML scene file (:mod:`bvp_chute.io.scenefile`) or a built-in name
 (:mod:`bvp_chute.model.scenes`).  Exit codes: 0 a flowing state; 1 no flowing state (the
@@ -36,6 +37,7 @@ from pathlib import Path
 
 from .io.progress import Progress
 from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind
+from .io import runlog
 from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
 from .io.results import (jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_branch_json,
                          write_crosscheck, write_solution, write_states_csv, write_sweep_rows)
@@ -234,6 +236,13 @@ class _Run:
     created = False
     argv: list = []
     result = None
+    quiet = False
+
+
+def _note(line):
+    """A file the run leaves in place or moves aside (:mod:`bvp_chute.io.runlog`): one line on stderr."""
+    if not _Run.quiet:
+        print(f"chute: note: {line}", file=sys.stderr)
 
 
 def _out_dir(text) -> Path:
@@ -247,7 +256,9 @@ def _out_dir(text) -> Path:
     try:
         out.mkdir(parents=True, exist_ok=True)
         if _Run.folder is None:
-            _Run.folder = RunFolder(out, " ".join(["chute", *_Run.argv]), _Run.argv).start()
+            _Run.folder = RunFolder(out, " ".join(["chute", *_Run.argv]), _Run.argv, notify=_note).start()
+    except ValueError as e:                    # a run.json there that chute did not write
+        raise _Usage(f"--out = {text!r}: {e}") from None
     except OSError as e:
         raise _Usage(f"--out = {text!r} cannot be created ({e.strerror}); allowed: a writable folder") from None
     return out
@@ -302,9 +313,10 @@ def _cmd_solve(args) -> int:
         if args.guess not in (None, "dilute", "dense"):
             raise _Usage(f"--guess = {args.guess!r} is not valid for the §5 scheme; allowed: 'dilute', 'dense'")
         return _crosscheck(sf, opt, _out_dir(args.out), args.guess or "dilute")
+    jobs = _jobs(args)
     out = _out_dir(args.out)
     if args.all:
-        return _solve_all(sf, opt, out, _jobs(args))
+        return _solve_all(sf, opt, out, jobs)
     sol = solve(sf.scene, opt, guess=args.guess)
     paths = write_solution(sol, out, extra=_extra(sf, opt))
     _Run.result = summary_dict(sol, _extra(sf, opt))
@@ -333,8 +345,7 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
         from .io.plots import states_figure
         print(f"  wrote {write_states_csv(sols, out / 'states.csv')}")
         fig = states_figure(sols, name=sf.scene.name, reading=sf.scene.model.label)
-        fig.savefig(out / "all_states.png", dpi=130)
-        print(f"  wrote {out / 'all_states.png'}")
+        print(f"  wrote {runlog.save_figure(fig, out / 'all_states.png', dpi=130)}")
     return 0 if flows else 1
 
 
@@ -477,8 +488,12 @@ def _cmd_plot(args) -> int:
         print(f"{args.dirs[0]}: nothing to draw ({what}); nothing written")
         return 1
     out.parent.mkdir(parents=True, exist_ok=True)
+    if args.out is None:                       # the default name: a user's own file of that name is kept
+        runlog.writing_extra(out, notify=_note)
     fig.savefig(out, dpi=130)
-    _Run.result = {"file": str(out), "kinds": kinds, "drawn": what}
+    # recorded in the run.json of the folder it lands in, so that folder's next run removes it if unchanged
+    recorded = runlog.record_extra(out, " ".join(["chute", *_Run.argv]))
+    _Run.result = {"file": str(out), "kinds": kinds, "drawn": what, "recorded_in_run_json": recorded}
     print(f"{what}; wrote {out}")
     return 0
 
@@ -558,11 +573,16 @@ def _cmd_scenes(args) -> int:
 
 def _cmd_report(args) -> int:
     try:
-        from symbolic.report import write_report
+        from symbolic.report import TITLE, build_report
+        from symbolic.report.doc import render_md, render_tex
     except ImportError as e:
         raise _Usage(f"the report needs sympy and the symbolic package ({e}); "
                      "install with pip install -e '.[symbolic]'") from None
-    for p in write_report(_out_dir(args.out)):
+    out = _out_dir(args.out)
+    doc, _ = build_report()
+    # what symbolic.report.write_report writes, through the run's record of its files
+    for p in (runlog.write_text(out / "derivation.md", render_md(doc), encoding="utf-8"),
+              runlog.write_text(out / "derivation.tex", render_tex(doc, TITLE), encoding="utf-8")):
         print(f"wrote {p}")
     return 0
 
@@ -606,8 +626,8 @@ def _cmd_sweep(args) -> int:
             scene_at(sf.scene, param, v)
         except ValueError as e:
             raise _Usage(f"--values: {e}") from None
-    out = _out_dir(args.out)
     jobs = _jobs(args)
+    out = _out_dir(args.out)
     bar = Progress(len(values), f"sweep {param}")
     done = []
 
@@ -631,8 +651,7 @@ def _cmd_sweep(args) -> int:
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
     if any(s.status == "converged" for s in sols):
         fig = sweep_figure(param, values, sols, name=sf.scene.name, reading=sf.scene.model.label)
-        fig.savefig(out / "profiles.png", dpi=130)
-        paths.append(out / "profiles.png")
+        paths.append(runlog.save_figure(fig, out / "profiles.png", dpi=130))
     for v, s, r in zip(values, sols, how):
         extra = (f"slip {s.slip_velocity:.4g}, flow rate {s.flow_rate:.4g}, max nu {s.max_nu:.4g}"
                  if s.success else s.message[:160])
@@ -712,13 +731,14 @@ def main(argv=None) -> int:
         print(f"chute: warning: {_one_line(message)}", file=sys.stderr)
 
     argv = list(sys.argv[1:] if argv is None else argv)
-    _Run.folder, _Run.created, _Run.argv, _Run.result = None, False, argv, None
+    _Run.folder, _Run.created, _Run.argv, _Run.result, _Run.quiet = None, False, argv, None, False
     real_stdout = sys.stdout
     quiet_before = Progress.default_quiet
     with warnings.catch_warnings():
         warnings.showwarning = show
         try:
             args = _parser().parse_args(argv)
+            _Run.quiet = args.quiet
             Progress.default_quiet = args.quiet or args.json
             sink = open(os.devnull, "w") if args.quiet else (sys.stderr if args.json else real_stdout)
             try:
@@ -748,6 +768,10 @@ def main(argv=None) -> int:
                 where = f"; {_Run.folder.out / RUN_FILE} marks the run interrupted"
             print(f"chute: interrupted{where}", file=sys.stderr)
             return 130
+        except BaseException:
+            if _Run.folder:                    # a defect: its traceback follows; run.json keeps what was written
+                _Run.folder.finish("failed", None)
+            raise
         finally:
             Progress.default_quiet = quiet_before
 
@@ -757,7 +781,7 @@ def _abandon():
     f = _Run.folder
     if f is None:
         return
-    (f.out / RUN_FILE).unlink(missing_ok=True)
+    f.abandon()
     if _Run.created and f.out.is_dir() and not any(f.out.iterdir()):
         f.out.rmdir()
 

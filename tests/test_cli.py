@@ -78,7 +78,9 @@ def test_no_flow_exits_1_and_still_writes_the_summary(tmp_path):
     (tmp_path / "steep.toml").write_text(NO_FLOW)
     out = tmp_path / "out"
     out.mkdir()
-    (out / "profile.png").write_bytes(b"stale picture of an earlier run")
+    # a picture chute did not write (no run.json lists it) is the user's: left alone, never listed
+    # (tests/test_cli_runs.py: a picture of chute's own earlier run is removed)
+    (out / "profile.png").write_bytes(b"a picture of the user's")
     p = chute("solve", "steep.toml", "--out", "out", "--guess", "dense", cwd=tmp_path)
     assert p.returncode == 1, p.stderr
     d = json.loads((out / "summary.json").read_text())
@@ -86,7 +88,8 @@ def test_no_flow_exits_1_and_still_writes_the_summary(tmp_path):
     assert d["success"] is False and d["status"] != "converged" and d["message"]
     assert d["slip_velocity"] is None
     assert _rows(out / "profile.csv") == [PROFILE_COLUMNS]
-    assert not (out / "profile.png").exists()
+    assert (out / "profile.png").read_bytes() == b"a picture of the user's"
+    assert "profile.png" not in json.loads((out / "run.json").read_text())["files"]
     assert d["status"] in p.stdout and "Traceback" not in p.stderr
 
 

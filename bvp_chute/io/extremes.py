@@ -10,6 +10,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from . import runlog
 from ..studies.extremes import OUTCOMES, worst_balance
 
 #: one colour per outcome: converged classes first, then named failures, then defects
@@ -19,7 +20,7 @@ COLOURS = {"flowing": "#2b8cbe", "plug": "#a6bddb", "nonphysical": "#fdd0a2", "n
 
 
 def write_csv(rows, path: Path) -> Path:
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["factor", "value", "changes", "outcome", "seconds", "slip_velocity", "H_1e-2", "max_nu",
                     "worst_balance_error", "reason"])
@@ -84,8 +85,7 @@ def plot(rows, path: Path, title: str) -> Path:
               loc="upper center", bbox_to_anchor=(0.5, -0.04), ncol=4, fontsize=7, frameon=False)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    return Path(path)
+    return runlog.save_figure(fig, path, dpi=110)
 
 
 def write(rows, out_dir, title="") -> list:
@@ -99,7 +99,7 @@ def write(rows, out_dir, title="") -> list:
         lines += ["", "Corners (numbered as in the picture):", ""] + [f"{i + 1}. {r['label']}: {r['outcome']}"
                                                                        for i, r in enumerate(corners)]
     md = out / "extremes.md"
-    md.write_text("\n".join(lines) + "\n")
+    runlog.write_text(md, "\n".join(lines) + "\n")
     return [write_csv(rows, out / "extremes.csv"), md, plot(rows, out / "extremes.png", title)]
 
 

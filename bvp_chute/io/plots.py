@@ -22,6 +22,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from . import runlog
 from .saved import BRANCH_COLUMNS, BranchData, Profile, branch_data, from_solution
 
 #: an overlay of more states than this gets a colour scale instead of a legend
@@ -61,8 +62,7 @@ def _figure(**kw) -> Figure:
 
 
 def _save(fig: Figure, path) -> Path:
-    fig.savefig(path, dpi=DPI)
-    return Path(path)
+    return runlog.save_figure(fig, path, dpi=DPI)
 
 
 def _style(ax):

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..solve.solution import Solution
+from . import runlog
 
 PROFILE_COLUMNS = ("eta", "u", "nu", "w", "N", "S", "K", "production", "dissipation")
 #: Leading columns of a sweep's CSV; the summary scalars follow (dicts flattened as
@@ -26,8 +27,9 @@ def write_profile_csv(sol: Solution, path: Path) -> Path:
     """One row per node of a converged state (flowing or not); only the header for a failure."""
     data = np.column_stack([getattr(sol, c) for c in PROFILE_COLUMNS]) if sol.status == "converged" else \
         np.empty((0, len(PROFILE_COLUMNS)))
-    np.savetxt(path, data, delimiter=",", header=",".join(PROFILE_COLUMNS), comments="", fmt="%.12e")
-    return path
+    with runlog.creating(path) as p:
+        np.savetxt(p, data, delimiter=",", header=",".join(PROFILE_COLUMNS), comments="", fmt="%.12e")
+    return p
 
 
 def run_record(scene, solver_options=None, source="Scene", method="collocation") -> dict:
@@ -51,15 +53,17 @@ def summary_dict(sol: Solution, extra: dict | None = None) -> dict:
 
 
 def write_summary_json(sol: Solution, path: Path, extra: dict | None = None) -> Path:
-    path.write_text(json.dumps(summary_dict(sol, extra), indent=2, default=jsonable) + "\n")
-    return path
+    return runlog.write_text(path, json.dumps(summary_dict(sol, extra), indent=2, default=jsonable) + "\n")
 
 
 def write_solution(sol: Solution, out_dir, extra=None, picture=True, state: int | None = None) -> list[Path]:
     """profile.csv, summary.json and (``picture``, a converged state) profile.png into ``out_dir``.
 
     ``state`` (``solve --all``) numbers the state in the picture's title and the summary.
-    A picture of an earlier run is removed when this run has none.
+    When this state has no picture and ``out_dir`` holds a profile.png: outside a command run
+    (the Python API) it is removed, so no picture stands beside a failure; in a run it is
+    left alone, since the run already removed its previous run's unchanged picture and
+    anything else there is not chute's (:mod:`bvp_chute.io.runlog`).
     """
     from .plots import plot_profiles
     out = Path(out_dir)
@@ -70,7 +74,7 @@ def write_solution(sol: Solution, out_dir, extra=None, picture=True, state: int 
     png = out / "profile.png"
     if picture and sol.status == "converged":
         paths.append(plot_profiles([sol], png, states=[state]))
-    elif png.exists():
+    elif png.exists() and runlog.active() is None:
         png.unlink()
     return paths
 
@@ -103,12 +107,12 @@ def _write_rows(rows, lead, path: Path) -> Path:
     cols = list(lead)
     for r in rows:
         cols += [k for k in r if k not in cols]
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
         for r in rows:
             w.writerow({k: _cell(r.get(k)) for k in cols})
-    return path
+    return p
 
 
 def _flat(summary: dict) -> dict:
@@ -148,12 +152,12 @@ def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
 
 def write_branch_csv(branch, path: Path) -> Path:
     """One row per branch point: the parameter, the state's scalars, H, mean nu, fold flag, class."""
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(branch.header)
         for row in branch.table():
             w.writerow([v if isinstance(v, str) else ("" if not math.isfinite(v) else f"{v:.12g}") for v in row])
-    return path
+    return p
 
 
 def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", start=None) -> Path:
@@ -164,8 +168,7 @@ def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", st
     if start is not None:
         rec["start"] = {"value": float(getattr(start.scene, branch.param)), "class": start.verdict,
                         "regime": start.state.regime if start.state is not None else None, "guess": start.guess}
-    path.write_text(json.dumps(rec, indent=2, default=jsonable) + "\n")
-    return path
+    return runlog.write_text(path, json.dumps(rec, indent=2, default=jsonable) + "\n")
 
 
 def jsonable(v):
@@ -183,13 +186,12 @@ def write_crosscheck(res: dict, out_dir, title="") -> list[Path]:
     from .plots import plot_crosscheck
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
-    paths = [d / "crosscheck.json"]
-    paths[0].write_text(json.dumps({k: v for k, v in res.items() if not k.startswith("_")}, indent=2,
-                                   default=jsonable) + "\n")
+    paths = [runlog.write_text(d / "crosscheck.json", json.dumps(
+        {k: v for k, v in res.items() if not k.startswith("_")}, indent=2, default=jsonable) + "\n")]
     paper, sol = res["_paper"], res["_collocation"]
     png = d / "crosscheck.png"
     if paper.success and sol.success:
         paths.append(plot_crosscheck(paper, sol, png, title=title))
-    elif png.exists():
+    elif png.exists() and runlog.active() is None:     # as in write_solution
         png.unlink()
     return paths

@@ -10,6 +10,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
+from . import runlog
 from ..studies.workprecision import QUANTITIES, observed_order
 
 METHODS = ("collocation (analytic J)", "collocation (FD J)", "§5 scheme")
@@ -22,7 +23,7 @@ def _label(method, setting):
 
 
 def write_csv(res, path: Path) -> Path:
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["state", "method", "setting", "status", "median_s", "nodes", "error",
                     *[f"error_{q}" for q in QUANTITIES], "times_s"])
@@ -72,8 +73,7 @@ def plot(res, path: Path) -> Path:
     fig.suptitle(f"Work-precision: collocation tol 1e-3 ... 1e-10, §5 scheme n = 50 ... 1600 (median of "
                  f"{res['repeats']} interleaved runs)", fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 0.92))
-    fig.savefig(path, dpi=110)
-    return Path(path)
+    return runlog.save_figure(fig, path, dpi=110)
 
 
 def table(res) -> list:
@@ -126,8 +126,7 @@ def write(res, out_dir) -> list:
         lines += [f"| {a} | {b} | {c} | {'-' if not math.isfinite(d) else f'{d:.4f}'} |"
                   for a, b, c, d in cheapest(res, target)]
     md = out / "workprecision.md"
-    md.write_text("\n".join(lines) + "\n")
-    paths.append(md)
+    paths.append(runlog.write_text(md, "\n".join(lines) + "\n"))
     return paths
 
 

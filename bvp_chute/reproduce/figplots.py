@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..io import runlog
 from .cases import FIELD_LABELS, curve_label
 
 STYLES = {"flowing": dict(lw=1.6), "plug": dict(color="0.5", ls="--", lw=1.1),
@@ -81,8 +82,7 @@ def plot_figure(spec, results: dict, path: Path) -> Path:
     fig.tight_layout(rect=(0, 0, 1, 0.97))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    return path
+    return runlog.save_figure(fig, path, dpi=100)
 
 
 def plot_existence(scan: dict, path: Path) -> Path:
@@ -141,8 +141,7 @@ def plot_existence(scan: dict, path: Path) -> Path:
     fig.tight_layout(rect=(0, 0.07, 1, 0.96))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    return path
+    return runlog.save_figure(fig, path, dpi=100)
 
 
 __all__ = ["plot_existence", "plot_figure"]

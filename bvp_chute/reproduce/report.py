@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import scipy
 
+from ..io import runlog
 from ..solve.energy import BOUND_ASSUMPTIONS, BOUND_CASES
 from ..studies.parallel import executor_for
 from .cases import GROUPS, SPECS, case_of, parse_target
@@ -265,9 +266,8 @@ def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=None, job
     prog.close()
     seconds = time.perf_counter() - t0
     out = outdir / "REPORT.md"
-    out.write_text("\n".join(_report(target, numbers, readings, cases, sections, stated, concl, scan, seconds))
-                   + "\n")
-    return out
+    return runlog.write_text(out, "\n".join(_report(target, numbers, readings, cases, sections, stated, concl, scan,
+                                                    seconds)) + "\n")
 
 
 def _version() -> str:

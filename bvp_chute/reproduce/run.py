@@ -13,6 +13,7 @@ import csv
 import math
 from pathlib import Path
 
+from ..io import runlog
 from ..io.progress import Progress
 from ..model.scenes import BUILTIN, NOTES
 from ..studies.parallel import imap
@@ -67,7 +68,7 @@ def write_figure_csv(spec, cases: dict, path: Path) -> Path:
     """Long-format CSV: one row per (curve, reading, state, eta)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as fh:
+    with runlog.creating(path) as p, p.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["figure", "scene", "case", "reading", "state", "class", "holdup", "H_1e-2", *PROFILE_FIELDS])
         for rd, by in cases.items():
