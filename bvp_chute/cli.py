@@ -36,7 +36,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from .io.progress import Progress
-from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind
+from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind, value_folder, value_texts
 from .io import runlog
 from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
 from .io.results import (jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_branch_json,
@@ -626,24 +626,30 @@ def _cmd_sweep(args) -> int:
             scene_at(sf.scene, param, v)
         except ValueError as e:
             raise _Usage(f"--values: {e}") from None
+    try:
+        texts = dict(zip(values, value_texts(values)))            # distinct values, distinct folders
+    except ValueError as e:
+        raise _Usage(f"--values = {args.values!r}: {e}") from None
     jobs = _jobs(args)
     out = _out_dir(args.out)
     bar = Progress(len(values), f"sweep {param}")
-    done = []
+    done, folders = [], set()
 
     def each(v, sol, reached, seconds):
-        write_solution(sol, out / f"{param}_{v:g}", extra={**_extra(sf, opt, scene_at(sf.scene, param, v)),
-                                                            "reached": reached}, picture=args.pictures)
-        done.append(sweep_row(param, v, sol, reached))
+        folder = value_folder(param, texts[v])
+        write_solution(sol, out / folder, extra={**_extra(sf, opt, scene_at(sf.scene, param, v)),
+                                                 "reached": reached}, picture=args.pictures)
+        folders.add(folder)
+        done.append(sweep_row(param, v, sol, reached, folder))
         write_sweep_rows(done, out / "sweep.csv")      # a partial table survives ^C
-        bar.step(f"{param} = {v:g}: {sol.status} ({seconds:.1f} s)")
+        bar.step(f"{param} = {texts[v]}: {sol.status} ({seconds:.1f} s)")
 
     with executor_for(jobs) as ex:
         sw = sweep(sf.scene, param, values, opt, on_result=each,
                    on_branch_end="cold" if args.past_folds else "stop", executor=ex, chunks=jobs)
     bar.close()
     sols, how = sw.solutions, sw.reached
-    rows = [sweep_row(param, v, s_, r_) for v, s_, r_ in zip(values, sols, how)]
+    rows = [sweep_row(param, v, s_, r_, value_folder(param, texts[v])) for v, s_, r_ in zip(values, sols, how)]
     paths = [write_sweep_rows(rows, out / "sweep.csv")]     # in value order, not-attempted values too
     _Run.result = {"branch_end": sw.branch_end or None, "rows": rows}
     if sw.branch_end:
@@ -656,10 +662,12 @@ def _cmd_sweep(args) -> int:
         extra = (f"slip {s.slip_velocity:.4g}, flow rate {s.flow_rate:.4g}, max nu {s.max_nu:.4g}"
                  if s.success else s.message[:160])
         label = s.status + (f" ({s.verdict})" if s.verdict else "")
-        print(f"{param} = {v:<10g} {label:24s} {extra}  [{r}]")
+        print(f"{param} = {texts[v]:<10s} {label:24s} {extra}  [{r}]")
     for p in paths:
         print(f"wrote {p}")
-    print(f"wrote {len(values)} folder(s) {out}/{param}_*/ (profile.csv, summary.json, profile.png)")
+    # the folders actually written (each value has its own: value_texts keeps them apart)
+    print(f"wrote {len(folders)} folder(s) {out}/{param}_*/ (profile.csv, summary.json"
+          + (", profile.png)" if args.pictures else ")"))
     if sw.n_flowing < len(sols):
         print(f"{len(sols) - sw.n_flowing} of {len(sols)} values found no flowing state")
         return 1

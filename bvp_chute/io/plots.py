@@ -23,7 +23,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from . import runlog
-from .saved import BRANCH_COLUMNS, BranchData, Profile, branch_data, from_solution
+from .saved import BRANCH_COLUMNS, BranchData, Profile, branch_data, from_solution, value_texts
 
 #: an overlay of more states than this gets a colour scale instead of a legend
 MAX_LEGEND = 10
@@ -70,10 +70,10 @@ def _style(ax):
     ax.tick_params(labelsize=8)
 
 
-def param_label(param: str, value: float) -> str:
-    """A legend entry such as ``α = 20.7°`` (mathtext)."""
+def param_label(param: str, value: float, text: str | None = None) -> str:
+    """A legend entry such as ``α = 20.7°`` (mathtext); ``text`` is the value as written (default ``%g``)."""
     sym, unit = PARAM_SYMBOLS.get(param, (param.replace("_", r"\_"), ""))
-    return f"${sym}$ = {value:g}{unit}"
+    return f"${sym}$ = {text if text is not None else f'{value:g}'}{unit}"
 
 
 def param_axis(param: str) -> str:
@@ -253,7 +253,11 @@ def plot_solution(sol, path=None, title=None) -> Figure:
 
 def sweep_figure(param, values, items, name="", reading="") -> Figure:
     """A sweep's overlay (profiles.png): one curve per value, labelled ``α = 20.7°``."""
-    labels = [param_label(param, v) for v in values]
+    try:
+        texts = value_texts(values)
+    except ValueError:                         # a folder of an earlier version with a value twice
+        texts = [f"{v:g}" for v in values]
+    labels = [param_label(param, v, t) for v, t in zip(values, texts)]
     title = f"{name} · reading {reading}: sweep in {param_axis(param)}, {len(values)} values"
     return profiles_figure(items, labels=labels, title=title, values=list(values), param=param)
 

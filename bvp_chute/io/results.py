@@ -16,6 +16,7 @@ import numpy as np
 
 from ..solve.solution import Solution
 from . import runlog
+from .saved import value_folder, value_texts
 
 PROFILE_COLUMNS = ("eta", "u", "nu", "w", "N", "S", "K", "production", "dissipation")
 #: Leading columns of a sweep's CSV; the summary scalars follow (dicts flattened as
@@ -133,10 +134,10 @@ def _cell(v):
     return "" if v is None else v
 
 
-def sweep_row(param: str, value, sol, reached: str = "") -> dict:
+def sweep_row(param: str, value, sol, reached: str = "", folder: str = "") -> dict:
     """One row of ``sweep.csv``: ``param, value``, the summary scalars (with ``reading`` and
-    ``admissibility``), and ``reached``."""
-    return {"param": param, "value": float(value), **_flat(sol.summary()), "reached": reached}
+    ``admissibility``), ``reached`` and ``folder``, the value's folder (:func:`value_folder`)."""
+    return {"param": param, "value": float(value), **_flat(sol.summary()), "reached": reached, "folder": folder}
 
 
 def write_sweep_rows(rows, path: Path) -> Path:
@@ -145,8 +146,9 @@ def write_sweep_rows(rows, path: Path) -> Path:
 
 
 def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
-    """One row per value (:func:`sweep_row`)."""
-    return write_sweep_rows([sweep_row(param, v, s, how[i] if how else "")
+    """One row per value (:func:`sweep_row`), each naming its folder (:func:`value_folder`)."""
+    texts = value_texts(values)
+    return write_sweep_rows([sweep_row(param, v, s, how[i] if how else "", value_folder(param, texts[i]))
                              for i, (v, s) in enumerate(zip(values, sols))], path)
 
 

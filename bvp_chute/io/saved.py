@@ -35,6 +35,38 @@ BRANCH_COLUMNS = {"flow_rate": "flow_rate", "slip_velocity": "slip_velocity", "s
 SCENE_KEYS = ("alpha_deg", "r", "r_w", "mu", "mu_w", "s_hat", "d_hat", "holdup", "height", "surface_nu")
 
 
+def value_texts(values) -> list[str]:
+    """The values of a sweep as text, as short as keeps them apart: ``%g`` (six significant
+    digits) where that tells every value from every other, else the fewest more digits that do
+    (``20.7000001`` and ``20.7000002`` need nine).  Names the value folders (``alpha_deg_20.7``)
+    and the legend entries, so no two values share a folder.
+
+    Raises
+    ------
+    ValueError
+        Two values are equal: they would be one folder, written twice.
+    """
+    vals = [float(v) for v in values]
+    seen, dup = set(), []
+    for v in vals:
+        if v in seen and v not in dup:
+            dup.append(v)
+        seen.add(v)
+    if dup:
+        raise ValueError(f"{', '.join(map(repr, dup))} given more than once; allowed: distinct values "
+                         "(each is solved once and has a folder of its own)")
+    for digits in range(6, 18):          # 17 significant digits tell any two doubles apart
+        texts = [f"{v:.{digits}g}" for v in vals]
+        if len(set(texts)) == len(texts):
+            return texts
+    return [repr(v) for v in vals]
+
+
+def value_folder(param: str, text: str) -> str:
+    """The folder of one value of a sweep: ``alpha_deg_20.7`` (``text`` from :func:`value_texts`)."""
+    return f"{param}_{text}"
+
+
 def _num(v) -> float:
     try:
         return math.nan if v is None or v == "" else float(v)
@@ -170,7 +202,10 @@ def load_sweep(folder) -> SavedSweep:
     name = reading = ""
     for r in rows:
         v = float(r["value"])
-        sub = d / f"{param}_{v:g}"
+        folder = r.get("folder") or ""
+        # the folder sweep.csv names (a plain name only); sweeps written before it had the column: %g
+        sub = d / (folder if folder and Path(folder).name == folder and folder not in (".", "..")
+                   else f"{param}_{v:g}")
         if folder_kind(sub) == "profile":
             p = load_profile(sub)
         else:
@@ -256,4 +291,4 @@ def load_branch(folder) -> BranchData:
 
 
 __all__ = ["BRANCH_COLUMNS", "KINDS", "BranchData", "Profile", "SavedSweep", "branch_data", "folder_kind", "from_solution",
-           "load_branch", "load_profile", "load_states", "load_sweep"]
+           "load_branch", "load_profile", "load_states", "load_sweep", "value_folder", "value_texts"]
