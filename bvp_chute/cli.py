@@ -161,8 +161,8 @@ def _parser():
     pl.add_argument("--out", default=None, metavar="FILE",
                     help="the picture to write, .png, .pdf or .svg (default DIR/replot.png for one DIR, "
                     "./overlay.png for several); only this one file is written, no run.json")
-    pl.add_argument("--y", default="flow_rate", metavar="QUANTITY",
-                    help=f"for a branch folder, the quantity drawn against the parameter: one of "
+    pl.add_argument("--y", default=None, metavar="QUANTITY",
+                    help=f"for a branch folder (only), the quantity drawn against the parameter: one of "
                     f"{', '.join(BRANCH_COLUMNS)} (default flow_rate)")
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
@@ -308,7 +308,7 @@ def _cmd_solve(args) -> int:
     sf = _load(args)
     opt = _options(sf, args)
     if args.all and sf.scene.holdup is None:
-        raise _Usage(f"--all needs a holdup; scene {sf.scene.name!r} gives a height")
+        raise _Usage(_all_needs_holdup(sf, args.scene))
     if sf.method == "paper":
         if args.guess not in (None, "dilute", "dense"):
             raise _Usage(f"--guess = {args.guess!r} is not valid for the §5 scheme; allowed: 'dilute', 'dense'")
@@ -322,6 +322,19 @@ def _cmd_solve(args) -> int:
     _Run.result = summary_dict(sol, _extra(sf, opt))
     _print_solution(sol, paths)
     return 0 if sol.success else 1
+
+
+def _all_needs_holdup(sf, given) -> str:
+    """What to do when ``--all`` meets a scene that gives a height (one line)."""
+    sc = sf.scene
+    how = ("replace flow.height and flow.surface_nu by flow.holdup = M (any M > 0; `chute solve {0}` reports the "
+           "holdup of the height's state when it finds one)")
+    if sf.source == "built-in":
+        return (f"--all needs a holdup; scene {given!r} gives flow.height = {sc.height:g}; allowed: a scene with "
+                f"flow.holdup: write it out with `chute scenes {given} > {given}.toml`, {how.format(given)}, then "
+                f"run `chute solve {given}.toml --all`")
+    return (f"--all needs a holdup; {sf.source} gives flow.height = {sc.height:g}; allowed: a scene with "
+            f"flow.holdup: in {sf.source}, {how.format(sf.source)}")
 
 
 def _solve_all(sf, opt, out, jobs=1) -> int:
@@ -449,7 +462,8 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 def _cmd_plot(args) -> int:
     """Redraw (one DIR) or overlay (several) saved results; reads files only, never solves."""
     from .io import plots, saved
-    _branch_y(args.y)
+    if args.y is not None:
+        _branch_y(args.y)
     kinds = []
     for d in args.dirs:
         kind = folder_kind(d)
@@ -457,6 +471,9 @@ def _cmd_plot(args) -> int:
             what = "does not exist" if not Path(d).exists() else "is not a folder chute wrote"
             raise _Usage(f"DIR = {d!r} {what}; allowed: a folder with " + ", ".join(
                 f"{v} ({k})" for k, v in KINDS.items()))
+        if args.y is not None and kind != "branch":
+            raise _Usage(f"--y = {args.y!r} is not valid for DIR = {d!r} (a {kind} folder, drawn as profiles against "
+                         "eta); allowed: --y with a branch folder only")
         kinds.append(kind)
     if len(args.dirs) > 1 and "branch" in kinds:
         bad = args.dirs[kinds.index("branch")]
@@ -473,12 +490,14 @@ def _cmd_plot(args) -> int:
     else:
         out = Path(args.dirs[0]) / "replot.png" if len(args.dirs) == 1 else Path("overlay.png")
     try:
+        labels = None
         if len(args.dirs) == 1:
-            fig, what = _replot(args.dirs[0], kinds[0], args.y, plots, saved)
+            fig, what = _replot(args.dirs[0], kinds[0], args.y or "flow_rate", plots, saved)
         else:
             items = []
             for d, kind in zip(args.dirs, kinds):
                 items += _profiles_of(d, kind, saved, tag=True)
+            labels = [p.label for p in items]
             fig = plots.profiles_figure(items, title=f"{len(items)} saved states from {len(args.dirs)} folders")
             what = f"{len(items)} profiles overlaid"
     except (OSError, ValueError, KeyError, IndexError) as e:
@@ -494,26 +513,43 @@ def _cmd_plot(args) -> int:
     # recorded in the run.json of the folder it lands in, so that folder's next run removes it if unchanged
     recorded = runlog.record_extra(out, " ".join(["chute", *_Run.argv]))
     _Run.result = {"file": str(out), "kinds": kinds, "drawn": what, "recorded_in_run_json": recorded}
+    if labels is not None:
+        _Run.result["labels"] = labels
     print(f"{what}; wrote {out}")
     return 0
 
 
+def _state_class(p) -> str:
+    """'dilute flowing', 'dense plug', or 'no converged state (status)': the class of a saved state."""
+    if not p.converged:
+        return f"no converged state ({p.status or 'failed'})"
+    return f"{p.regime} {p.verdict}" if p.regime else p.verdict
+
+
 def _profiles_of(d, kind, saved, tag=False):
-    """The saved profiles of one folder, labelled (with the folder's name when ``tag``)."""
+    """The saved profiles of one folder, labelled (with the folder's name when ``tag``): an overlay
+    names each curve's folder, scene or value, reading and class (``out: fig9, derived, dilute flowing``)."""
     from .io.plots import param_label
     name = Path(d).name or str(d)
+    head = f"{name}: " if tag else ""
     if kind == "profile":
         p = saved.load_profile(d)
-        p.label = f"{name}: {p.name}" if tag else p.name
+        p.label = head + (f"{p.name}, {p.reading}, {_state_class(p)}" if tag else p.name)
         return [p]
     if kind == "sweep":
         sw = saved.load_sweep(d)
-        for v, p in zip(sw.values, sw.profiles):
-            p.label = (f"{name}: " if tag else "") + param_label(sw.param, v)
+        try:
+            texts = value_texts(sw.values)
+        except ValueError:                   # a folder of an earlier version with a value twice
+            texts = [f"{v:g}" for v in sw.values]
+        for v, t, p in zip(sw.values, texts, sw.profiles):
+            p.label = head + param_label(sw.param, v, t) + (f", {p.reading or sw.reading}, {_state_class(p)}"
+                                                            if tag else "")
         return sw.profiles
     out = saved.load_states(d)
     for p in out:
-        p.label = (f"{name}: " if tag else "") + f"state {p.state}: {p.regime} {p.verdict}, slip {p.slip_velocity:.3g}"
+        p.label = head + f"state {p.state}" + (f", {p.reading}" if tag else "") + \
+            f": {_state_class(p)}, slip {p.slip_velocity:.3g}"
     return out
 
 
@@ -742,10 +778,12 @@ def main(argv=None) -> int:
     _Run.folder, _Run.created, _Run.argv, _Run.result, _Run.quiet = None, False, argv, None, False
     real_stdout = sys.stdout
     quiet_before = Progress.default_quiet
+    as_json = False
     with warnings.catch_warnings():
         warnings.showwarning = show
         try:
             args = _parser().parse_args(argv)
+            as_json = args.json
             _Run.quiet = args.quiet
             Progress.default_quiet = args.quiet or args.json
             sink = open(os.devnull, "w") if args.quiet else (sys.stderr if args.json else real_stdout)
@@ -757,24 +795,36 @@ def main(argv=None) -> int:
                     sink.close()
             rec = _Run.folder.finish("complete", rc) if _Run.folder else None
             if args.json:
-                print(json.dumps({"exit_code": rc, "result": _Run.result, "run": rec}, indent=1,
+                print(json.dumps({"exit_code": rc, "interrupted": False, "result": _Run.result, "run": rec}, indent=1,
                                  default=jsonable), file=real_stdout)
             return rc
         except _Usage as e:
             _abandon()
-            print(f"chute: error: {_one_line(e)}", file=sys.stderr)
+            for line in str(e).splitlines() or [""]:      # one line a problem (a scene file's every error)
+                print(f"chute: error: {_one_line(line)}", file=sys.stderr)
             return 2
+        except BrokenPipeError:
+            # the reader of stdout went away (``chute scenes | head -2``): stop quietly, as a filter
+            # does when SIGPIPE ends it, with its exit code 128 + 13
+            if _Run.folder:
+                _Run.folder.finish("interrupted", EXIT_PIPE)
+            _silence(real_stdout)
+            return EXIT_PIPE
         except OSError as e:
             if _Run.folder:
                 _Run.folder.finish("failed", 2)
             print(f"chute: error: cannot write {e.filename!r} ({e.strerror})", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
-            where = ""
+            where, rec = "", None
             if _Run.folder:
-                _Run.folder.finish("interrupted", 130)
+                rec = _Run.folder.finish("interrupted", 130)
                 where = f"; {_Run.folder.out / RUN_FILE} marks the run interrupted"
             print(f"chute: interrupted{where}", file=sys.stderr)
+            if as_json:                        # a reader of --json always gets its one document
+                with contextlib.suppress(OSError):
+                    print(json.dumps({"exit_code": 130, "interrupted": True, "result": _Run.result, "run": rec},
+                                     indent=1, default=jsonable), file=real_stdout)
             return 130
         except BaseException:
             if _Run.folder:                    # a defect: its traceback follows; run.json keeps what was written
@@ -782,6 +832,22 @@ def main(argv=None) -> int:
             raise
         finally:
             Progress.default_quiet = quiet_before
+
+
+#: the exit code of a command whose stdout was closed by its reader (killed by SIGPIPE: 128 + 13)
+EXIT_PIPE = 141
+
+
+def _silence(stream):
+    """Point a closed pipe's file descriptor at /dev/null, so the interpreter's flush at exit
+    does not print "Exception ignored ... BrokenPipeError" (the recipe of Python's signal docs)."""
+    try:
+        fd = stream.fileno()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    except (AttributeError, OSError, ValueError):     # not a real file (a test's capture): nothing to do
+        pass
 
 
 def _abandon():

@@ -111,7 +111,7 @@ def _edit(old, new):
 
 #: kind -> (scene-file text or None, arguments, substrings of the one-line message)
 BAD = {
-    "unknown key": (_edit("alpha_deg", "alpha_dge"), ["check", "bad.toml"],
+    "unknown key": (_edit("alpha_deg = 20.7", "alpha_deg = 20.7\nalpha_dge = 20.7"), ["check", "bad.toml"],
                     ["flow.alpha_dge", "20.7", "not a known key", "allowed"]),
     "wrong type": (_edit("r = 0.8", 'r = "0.8"'), ["check", "bad.toml"],
                    ["particles.r", '"0.8"', "a number"]),
@@ -239,3 +239,16 @@ def test_crosscheck_command_and_method_paper(tmp_path):
     p = chute("solve", "p10.toml", "--out", "ps", cwd=tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
     assert json.loads((tmp_path / "ps" / "crosscheck.json").read_text())["agree"]
+
+
+def test_check_lists_every_problem_of_a_file_one_line_each(tmp_path, monkeypatch, capsys):
+    from bvp_chute.cli import main
+    text = _edit("alpha_deg = 20.7", "alpha_deg = 95.0\nalpha_dge = 20.7")
+    text = text.replace("holdup = 2.461 ", "holdup = 2.461\nheight = 23.0 ", 1)
+    (tmp_path / "bad.toml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "bad.toml"]) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.splitlines()
+    assert cap.out == "" and len(lines) == 3 and all(x.startswith("chute: error: bad.toml: ") for x in lines)
+    assert {x.split(": ")[3].split(" ")[0] for x in lines} == {"flow.alpha_deg", "flow.alpha_dge", "flow.holdup"}

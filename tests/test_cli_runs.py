@@ -99,3 +99,58 @@ def test_ctrl_c_ends_with_one_line_exit_130_and_marks_the_run(tmp_path):
     assert p.returncode == 130, err
     assert err.strip().splitlines() == [f"chute: interrupted; {Path('x') / 'run.json'} marks the run interrupted"]
     assert json.loads((tmp_path / "x" / "run.json").read_text())["state"] == "interrupted"
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_ctrl_c_with_json_still_prints_one_json_document(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    p = subprocess.Popen([sys.executable, "-m", "bvp_chute", "extremes", "--out", "x", "--json", "--quiet"],
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # run.json appears (renamed into place whole) once the command is inside its run: a SIGINT from
+    # then on is the user's Ctrl-C during the work
+    t0 = time.time()
+    while not (tmp_path / "x" / "run.json").exists() and time.time() - t0 < 60 and p.poll() is None:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    doc = json.loads(out)                                   # exactly one document, nothing else
+    assert doc["exit_code"] == 130 and doc["interrupted"] is True
+    assert doc["run"]["state"] == "interrupted" and doc["run"]["exit_code"] == 130
+    assert err.strip().splitlines() == [f"chute: interrupted; {Path('x') / 'run.json'} marks the run interrupted"]
+
+
+def test_a_normal_json_document_says_it_was_not_interrupted(tmp_path, capsys):
+    assert main(["scenes", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["interrupted"] is False
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX pipes")
+def test_a_closed_pipe_on_stdout_ends_quietly(tmp_path):
+    """``chute scenes | head -2``: the reader has gone before chute writes (the read end is closed
+    before it starts), so every write fails with EPIPE, deterministically."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        p = subprocess.run([sys.executable, "-m", "bvp_chute", "scenes"], cwd=tmp_path, env=env, stdout=w,
+                           stderr=subprocess.PIPE, text=True, timeout=120)
+    finally:
+        os.close(w)
+    assert p.returncode == 141 and p.stderr == ""
+
+
+def test_all_for_a_height_scene_says_what_to_do(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["solve", "fig11_alpha17", "--all"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and list(tmp_path.iterdir()) == []
+    assert "--all needs a holdup; scene 'fig11_alpha17' gives flow.height = 20" in err
+    assert "`chute scenes fig11_alpha17 > fig11_alpha17.toml`" in err and "flow.holdup = M" in err
+    # the hint works: the scene written out, its height replaced by a holdup, passes the check
+    assert main(["scenes", "fig11_alpha17"]) == 0
+    text = capsys.readouterr().out
+    lines = [ln for ln in text.splitlines() if not ln.startswith(("height =", "surface_nu ="))]
+    lines.insert(lines.index("[flow]") + 1, "holdup = 10.0")
+    (tmp_path / "fig11_alpha17.toml").write_text("\n".join(lines) + "\n")
+    assert main(["check", "fig11_alpha17.toml"]) == 0

@@ -66,6 +66,16 @@ def test_plot_overlays_two_folders(saved, no_solving, capsys):
     assert (saved / "two.png").read_bytes()[:4] == PNG
 
 
+def test_an_overlay_names_each_curves_reading_and_class(saved, capsys):
+    assert _run(["solve", "fig9", "--reading", "printed", "--out", "pr", "--quiet"], saved) == 0
+    capsys.readouterr()
+    assert _run(["plot", "s", "pr", "w", "--out", "ov.png", "--json"], saved) == 0
+    labels = json.loads(capsys.readouterr().out)["result"]["labels"]
+    pr = json.loads((saved / "pr" / "summary.json").read_text())
+    assert labels[:2] == ["s: fig9, derived, dilute flowing", f"pr: fig9, printed, {pr['regime']} flowing"]
+    assert labels[2:] == ["w: $\\alpha$ = 20.7°, derived, dilute flowing", "w: $\\alpha$ = 21.2°, derived, dilute flowing"]
+
+
 def test_saved_profile_reads_back_the_numbers(saved):
     from bvp_chute.io.saved import folder_kind, load_profile, load_sweep
     p = load_profile(saved / "s")
@@ -82,6 +92,9 @@ def test_saved_profile_reads_back_the_numbers(saved):
     (["plot", "s", "--out", "x.txt"], "--out = 'x.txt' is not valid; allowed: a file name ending in .png"),
     (["plot", "s", "--y", "speed"], "--y = 'speed' is not valid; allowed: flow_rate"),
     (["plot", "w/alpha_deg_20.7/profile.csv"], "is not a folder chute wrote"),
+    (["plot", "s", "--y", "flow_rate"], "--y = 'flow_rate' is not valid for DIR = 's' (a profile folder"),
+    (["plot", "w", "--y", "H"], "--y = 'H' is not valid for DIR = 'w' (a sweep folder"),
+    (["plot", "s", "w", "--y", "slip_velocity", "--out", "o.png"], "allowed: --y with a branch folder only"),
 ])
 def test_plot_bad_input_exits_2_and_writes_nothing(saved, capsys, argv, needle):
     before = sorted(p.relative_to(saved) for p in saved.rglob("*"))

@@ -128,9 +128,44 @@ def test_bad_scene_file(kind):
     with pytest.raises(ValueError) as e:
         loads(text, source="case.toml")
     msg = str(e.value)
-    assert msg.startswith("case.toml: ") and "\n" not in msg
+    lines = msg.splitlines()
+    assert all(line.startswith("case.toml: ") for line in lines), msg
+    assert len(lines) == PROBLEMS.get(kind, 1), msg           # one line a problem, no echo of it
     for p in parts:
         assert p in msg, (kind, p, msg)
+
+
+#: edits of BAD that make more than one problem (the line count of their message)
+PROBLEMS = {"unknown key in a table": 2}         # the misspelt key, and the required one it misses
+
+
+def test_every_problem_of_a_file_is_listed_one_line_each():
+    text = _edit(README_SCENE, "alpha_deg = 20.7", "alpha_deg = 95.0\nalpha_dge = 20.7")
+    text = _edit(text, "holdup = 2.461 ", "holdup = 2.461\nheight = 23.0 ")
+    text = _edit(text, "r = 0.8", 'r = "x"')
+    text = _edit(text, "r_w = 0.95", "r_w = 1.5")
+    text = re.sub(r"(?m)^d_hat = .*\n", "", text)
+    text = _edit(text, "tol = 1e-8", "tol = 5.0")
+    with pytest.raises(ValueError) as e:
+        loads(text, source="case.toml")
+    lines = str(e.value).splitlines()
+    want = ["flow.alpha_dge = 20.7 is not a known key", 'particles.r = "x" (a string) is not valid',
+            "wall.d_hat is missing", "flow.holdup = 2.461 and flow.height = 23.0 are both given",
+            "flow.alpha_deg = 95.0 is not valid; allowed: 0 < alpha_deg < 90",
+            "wall.r_w = 1.5 is not valid; allowed: 0 < r_w <= 1", "solver.tol = 5.0 is not valid"]
+    assert len(lines) == len(want), lines
+    for w in want:
+        assert sum(line.startswith(f"case.toml: {w}") for line in lines) == 1, (w, lines)
+
+
+def test_a_cross_field_problem_is_listed_beside_the_others():
+    text = _edit(README_SCENE, "s_hat = 0.414", "s_hat = 0.9")          # s_hat > d_hat: the wall's check
+    text = _edit(text, "tol = 1e-8", "tol = 5.0")
+    with pytest.raises(ValueError) as e:
+        loads(text, source="case.toml")
+    lines = str(e.value).splitlines()
+    assert len(lines) == 2, lines
+    assert sum("wall.s_hat = 0.9" in x for x in lines) == 1 and sum("solver.tol = 5.0" in x for x in lines) == 1
 
 
 @pytest.mark.parametrize("key", REQUIRED)

@@ -23,8 +23,9 @@ A scene file names one steady chute flow::
     method = "collocation"
 
 The schema is strict: an unknown key, a value of the wrong type, a missing required key
-and a value out of range are each a ``ValueError`` whose message names the key with its
-table (``flow.alpha_deg``), the value given and what is allowed.  What each key allows is
+and a value out of range are each a problem named with the key and its table
+(``flow.alpha_deg``), the value given and what is allowed; a file is checked completely and
+one ``ValueError`` lists every problem, one line each.  What each key allows is
 stated once, next to its field (``FIELDS`` of :mod:`bvp_chute.model.scene` and
 :mod:`bvp_chute.solve.options`, ``MODEL_FIELDS`` and ``SWITCHES`` of
 :mod:`bvp_chute.model.readings`); the schema here is derived from them, and the ranges are
@@ -174,35 +175,51 @@ def _qualify(message: str) -> str:
     return re.sub(r"(?<![\w.])(\w+)(?= = )", sub, message)
 
 
-def _tables(data: dict) -> dict:
-    """Check the layout of a parsed file; returns {table: {key: value}} with "" the top level."""
+def _tables(data: dict, errors: list, bad: set) -> dict:
+    """Check the layout of a parsed file; returns {table: {key: value}} with "" the top level,
+    holding only the keys of the right type.  Each problem is appended to ``errors`` (one line
+    each) and the check goes on, so a file's every layout and type error is reported at once;
+    ``bad`` collects the tables with a problem."""
     top_allowed = list(SCHEMA[""]) + [t for t in SCHEMA if t]
     out = {"": {}}
     for key, value in data.items():
         if key in SCHEMA and key:
             if not isinstance(value, dict):
-                raise ValueError(f"{key} = {_show(value)} ({_type_name(value)}) is not valid; "
-                                 f"allowed: a table [{key}]")
+                errors.append(f"{key} = {_show(value)} ({_type_name(value)}) is not valid; "
+                              f"allowed: a table [{key}]")
+                bad.add(key)
+                continue
             out[key] = value
         elif key in SCHEMA[""]:
             out[""][key] = value
         else:
-            raise _unknown("", key, value, top_allowed)
+            errors.append(str(_unknown("", key, value, top_allowed)))
     for table in REQUIRED_TABLES:
-        if table not in out:
+        if table not in out and table not in bad:
             need = ", ".join(k for k, s in SCHEMA[table].items() if s.required)
-            raise ValueError(f"[{table}] is missing; allowed: a [{table}] table with {need}")
+            errors.append(f"[{table}] is missing; allowed: a [{table}] table with {need}")
+    checked = {}
     for table, values in out.items():
         spec = SCHEMA[table]
+        checked[table] = {}
         for key, value in values.items():
             if key not in spec:
-                raise _unknown(table, key, value, list(spec))
-            _check_type(table, key, value, spec[key])
+                errors.append(str(_unknown(table, key, value, list(spec))))
+                bad.add(table)
+                continue
+            try:
+                _check_type(table, key, value, spec[key])
+            except ValueError as e:
+                errors.append(str(e))
+                bad.add(table)
+                continue
+            checked[table][key] = value
         for key, s in spec.items():
             if s.required and key not in values:
-                raise ValueError(f"{_qual(table, key)} is missing (a required key); allowed: "
-                                 f"{_KIND_TEXT[s.kind]}, {s.allowed}")
-    return out
+                errors.append(f"{_qual(table, key)} is missing (a required key); allowed: "
+                              f"{_KIND_TEXT[s.kind]}, {s.allowed}")
+                bad.add(table)
+    return checked
 
 
 def _amount(flow: dict) -> dict:
@@ -222,35 +239,86 @@ def _amount(flow: dict) -> dict:
     return out
 
 
+#: the spec of each field by table, for the range check of one value at a time
+_FIELD_SPECS = {"flow": SCENE_FIELDS, "particles": SCENE_FIELDS, "wall": SCENE_FIELDS,
+                "model": {**MODEL_FIELDS, **SWITCHES}, "solver": SOLVER_FIELDS}
+
+
+def _check_ranges(t: dict, errors: list, bad: set):
+    """Check each value of the right type against its field's rule; adds the tables with a bad
+    value to ``bad`` (their dataclass is then not built, so no problem is reported twice)."""
+    for table, specs in _FIELD_SPECS.items():
+        for key, value in t.get(table, {}).items():
+            if key not in specs:
+                continue
+            v = tuple(value) if isinstance(value, list) else value
+            try:
+                specs[key].check(key, v)
+            except ValueError as e:
+                errors.append(_qualify(str(e)))
+                bad.add(table)
+
+
 def from_dict(data: dict, source: str = "<dict>", default_name: str = "scene") -> SceneFile:
-    """Build a SceneFile from parsed TOML (a dict of tables); ValueError on any problem."""
-    t = _tables(data)
+    """Build a SceneFile from parsed TOML (a dict of tables).
+
+    Raises
+    ------
+    ValueError
+        Naming every problem of the file, one line each: unknown keys, wrong types and
+        missing keys, then the amount (holdup or height), then values out of range, then what
+        the model, scene and solver options check across fields.
+    """
+    errors: list = []
+    bad: set = set()
+    t = _tables(data, errors, bad)
     name = t[""].get("name", default_name)
     if not name.strip():
-        raise ValueError(f'name = "{name}" is not valid; allowed: a non-empty string')
+        errors.append(f'name = "{name}" is not valid; allowed: a non-empty string')
     solver = dict(t.get("solver", {}))
     method = solver.pop("method", "collocation")
     if method not in METHODS:
-        raise ValueError(f"solver.method = {_show(method)} is not valid; allowed: "
-                         f"{', '.join(map(repr, METHODS))}")
+        errors.append(f"solver.method = {_show(method)} is not valid; allowed: {', '.join(map(repr, METHODS))}")
     if "guesses" in solver:
         solver["guesses"] = tuple(solver["guesses"])
     if "accuracy" in solver:
         acc = solver.pop("accuracy")
-        ACCURACY.check("solver.accuracy", acc)
-        if "tol" in solver:
-            raise ValueError(f"solver.accuracy = {_show(acc)} and solver.tol = {solver['tol']!r} are both given; "
-                             "allowed: one of them")
-        solver["tol"] = ACCURACIES[acc]
+        try:
+            ACCURACY.check("solver.accuracy", acc)
+            if "tol" in solver:
+                raise ValueError(f"solver.accuracy = {_show(acc)} and solver.tol = {solver['tol']!r} are both "
+                                 "given; allowed: one of them")
+            solver["tol"] = ACCURACIES[acc]
+        except ValueError as e:
+            errors.append(str(e))
+    amount = None
+    if isinstance(data.get("flow"), dict):           # which amount is given, whatever its type
+        try:
+            amount = _amount(data["flow"])
+        except ValueError as e:
+            errors.append(str(e))
+    _check_ranges(t, errors, bad)
+    model = opts = scene = None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        try:
-            model = ModelOptions(**t.get("model", {}))
-            scene = Scene(alpha_deg=t["flow"]["alpha_deg"], **_amount(t["flow"]), **t["particles"],
-                          **t["wall"], model=model, name=name)
-            opts = SolverOptions(**solver)
-        except ValueError as e:
-            raise ValueError(_qualify(str(e))) from None
+        if "model" not in bad:
+            try:
+                model = ModelOptions(**t.get("model", {}))
+            except ValueError as e:
+                errors.append(_qualify(str(e)))
+        if not bad & set(LAYOUT) and amount is not None and all(tb in t for tb in LAYOUT):
+            try:
+                scene = Scene(alpha_deg=t["flow"]["alpha_deg"], **amount, **t["particles"], **t["wall"],
+                              model=model or ModelOptions(), name=name)
+            except ValueError as e:
+                errors.append(_qualify(str(e)))
+        if "solver" not in bad:
+            try:
+                opts = SolverOptions(**solver)
+            except ValueError as e:
+                errors.append(_qualify(str(e)))
+    if errors:
+        raise ValueError("\n".join(errors))
     for w in caught:
         warnings.warn(_qualify(str(w.message)), w.category, stacklevel=3)
     return SceneFile(scene=scene, solver=opts, method=method, source=source)
@@ -264,8 +332,8 @@ def loads(text: str, source: str = "<string>", default_name: str = "scene") -> S
         raise ValueError(f"{source}: not valid TOML ({e}); allowed: a TOML scene file") from None
     try:
         return from_dict(data, source, default_name)
-    except ValueError as e:
-        raise ValueError(f"{source}: {e}") from None
+    except ValueError as e:          # every line names the file: one problem a line
+        raise ValueError("\n".join(f"{source}: {line}" for line in str(e).splitlines())) from None
 
 
 def _looks_like_path(s: str) -> bool:
