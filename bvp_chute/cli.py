@@ -31,6 +31,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -276,6 +277,17 @@ def _extra(sf, opt, scene=None) -> dict:
     return run_record(scene or sf.scene, opt, source=sf.source, method=sf.method)
 
 
+#: messages are wrapped to this many columns (a failure's reason runs to 700 characters; summary.json
+#: keeps it whole), continuation lines indented under their first
+WIDTH = 100
+
+
+def _say(text: str, indent: str = "    "):
+    """Print one message wrapped to ``WIDTH`` columns, its continuation lines indented by ``indent``."""
+    print(textwrap.fill(text, width=WIDTH, subsequent_indent=indent, break_long_words=False,
+                        break_on_hyphens=False))
+
+
 def _g(v):
     return "n/a" if v is None else f"{v:.6g}"
 
@@ -283,18 +295,18 @@ def _g(v):
 def _print_solution(sol, paths):
     d = sol.summary()
     verdict = f", {sol.verdict}" if sol.verdict else ""
-    print(f"{sol.scene.name}: {sol.status}{verdict} ({sol.message})")
+    _say(f"{sol.scene.name}: {sol.status}{verdict} ({sol.message})")
     if sol.success:
         h, m = d["height"], d["mean_nu"]
-        print(f"  slip velocity {d['slip_velocity']:.6g}, surface velocity {d['surface_velocity']:.6g}, "
+        _say(f"  slip velocity {d['slip_velocity']:.6g}, surface velocity {d['surface_velocity']:.6g}, "
               f"flow rate {d['flow_rate']:.6g}, wall nu {d['wall_nu']:.6g}, max nu {d['max_nu']:.6g}")
-        print(f"  holdup {d['holdup']:.6g}, H(1e-2) = {_g(h['0.01'])} (1e-3: {_g(h['0.001'])}, "
+        _say(f"  holdup {d['holdup']:.6g}, H(1e-2) = {_g(h['0.01'])} (1e-3: {_g(h['0.001'])}, "
               f"1e-4: {_g(h['0.0001'])}), mean nu = {_g(m['0.01'])}, regime {sol.regime}, "
               f"reading {sol.scene.model.label}, model {sol.variant}, nodes {sol.nodes}, "
               f"balances: mass {d['mass_balance_error']:.1e}, momentum {d['momentum_balance_error']:.1e}, "
               f"energy {d['energy_balance_error']:.1e}")
     elif sol.verdict:
-        print(f"  a converged {sol.verdict} state, not a flow; its profile is written, summary.json "
+        _say(f"  a converged {sol.verdict} state, not a flow; its profile is written, summary.json "
               "records the class, the reasons and the numbers")
     else:
         print("  no steady flowing solution was found; summary.json records the reason")
@@ -344,14 +356,14 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
     flows = [s for s in sols if s.success]
     others = ", ".join(f"{sum(s.verdict == v for s in sols)} {v}" for v in ("plug", "nonphysical")
                        if any(s.verdict == v for s in sols))
-    print(f"{sf.scene.name}: {len(flows)} distinct flowing steady state(s) found"
+    _say(f"{sf.scene.name}: {len(flows)} distinct flowing steady state(s) found"
           + (f" (and {others} converged state(s), not flows)" if others else ""))
     _Run.result = []
     for k, sol in enumerate(sols, 1):
         paths = write_solution(sol, out / f"state_{k}", extra=_extra(sf, opt), state=k)
         _Run.result.append(summary_dict(sol, {**_extra(sf, opt), "state": k}))
         st = sol.state
-        print(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
+        _say(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
               f"slip {st.slip_velocity:.6g}, max nu {st.max_nu:.4g}, H(1e-2) {st.height[1e-2]:.4g}; "
               f"wrote {paths[0].parent}/")
     if sols:
@@ -373,14 +385,14 @@ def _crosscheck(sf, opt, out, guess) -> int:
     if sf.scene.holdup is None:
         pre = solve(sf.scene, opt)
         if not pre.success:
-            print(f"{sf.scene.name}: no comparison (the scene gives a height and the collocation solve found no "
+            _say(f"{sf.scene.name}: no comparison (the scene gives a height and the collocation solve found no "
                   f"flowing state: {pre.status}, so there is no holdup for the §5 scheme)")
             return 1
     res = crosscheck(sf.scene, solver_options=opt, guess=guess)
     paths = write_crosscheck(res, out, title=sf.scene.name)
     _Run.result = {k: v for k, v in res.items() if not k.startswith("_")}
     p, c = res["paper"], res["collocation"]
-    print(f"{sf.scene.name}: paper scheme {p['status']} in {res['paper_iterations']} iterations "
+    _say(f"{sf.scene.name}: paper scheme {p['status']} in {res['paper_iterations']} iterations "
           f"({res['paper_time_s']:.2f} s); collocation {c['status']} ({c.get('regime')}, "
           f"{res['collocation_nodes']} nodes, {res['collocation_time_s']:.2f} s)")
     cmp_ = res.get("comparison")
@@ -391,7 +403,7 @@ def _crosscheck(sf, opt, out, guess) -> int:
         for k, v in cmp_.get("profiles", {}).items():
             print(f"  max |{k}_paper - {k}_collocation| = {v['max_abs']:.3g} ({v['max_rel']:.2e} of max |{k}|)")
     else:
-        print(f"  not compared: {p.get('message', '')}")
+        _say(f"  not compared: {p.get('message', '')}")
     print("  wrote " + ", ".join(map(str, paths)))
     return 0 if res["agree"] else 1
 
@@ -419,13 +431,14 @@ def _cmd_branch(args) -> int:
     opt = replace(sf.solver, formulation="overburden")
     start = solve(sf.scene, opt, guess=args.guess)
     if start.status != "converged":
-        print(f"{sf.scene.name}: no start ({start.status}: {start.message})")
+        _say(f"{sf.scene.name}: no start ({start.status}: {start.message})")
+        _say("  " + _no_start_hint(sf, args, opt))
         return 1
     if sf.scene.holdup is None:                # a height scene: branch from the state at the holdup found
         start = replace(start, scene=sf.scene.with_(height=None, holdup=start.holdup))
         v0 = float(getattr(start.scene, args.param))
         if not lo <= v0 <= hi:
-            print(f"{sf.scene.name}: the height target's state has {args.param} = {v0:g}, outside --range "
+            _say(f"{sf.scene.name}: the height target's state has {args.param} = {v0:g}, outside --range "
                   f"{args.range}; nothing followed")
             return 1
     br = follow_both(start, args.param, lo, hi, max_points=args.max_points, options=replace(opt, continuation=False))
@@ -438,16 +451,30 @@ def _cmd_branch(args) -> int:
                                for v in ("flowing", "plug", "nonphysical")}}
     counts = ", ".join(f"{sum(p.solution.verdict == v for p in br.points)} {v}"
                        for v in ("flowing", "plug", "nonphysical"))
-    print(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
+    _say(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
           f"({start.state.regime} {start.verdict} start; {counts}), {br.wall_time_s:.1f} s; "
           f"stopped: {br.stop_reason}")
     for f in br.folds:
-        print(f"  fold at {args.param} = {f['value']:.6g} (accuracy {f['accuracy']:.1e}), on a {f['verdict']} "
+        _say(f"  fold at {args.param} = {f['value']:.6g} (accuracy {f['accuracy']:.1e}), on a {f['verdict']} "
               f"part of the branch: flow rate {f['flow_rate']:.6g}, slip {f['slip_velocity']:.4g}, "
               f"max nu {f['max_nu']:.4g}")
     for p in paths:
         print(f"  wrote {p}")
     return 0
+
+
+def _no_start_hint(sf, args, opt) -> str:
+    """What to try when ``chute branch`` finds no start: the state the other starts reach, if any."""
+    every = f"`chute solve {args.scene} --all` lists every state a family of starts reaches, each with its start"
+    other = "; under another --reading the states differ (the paper's wall terms as printed: --reading printed)"
+    if args.guess is None:
+        return f"no start converged: {every}{other}"
+    alt = solve(sf.scene, opt)                 # every start, as chute solve tries them
+    if alt.status == "converged" and alt.state is not None:
+        use = f"; follow it with --guess {alt.guess}" if alt.guess in GUESS_NAMES else ""
+        return (f"without --guess {args.guess}, the starts reach a {alt.state.regime} {alt.verdict} state "
+                f"(start {alt.guess}) under the {sf.scene.model.label} reading{use}; {every}{other}")
+    return f"no other start converged either ({alt.status}): {every}{other}"
 
 
 def _branch_y(y):
@@ -689,7 +716,7 @@ def _cmd_sweep(args) -> int:
     paths = [write_sweep_rows(rows, out / "sweep.csv")]     # in value order, not-attempted values too
     _Run.result = {"branch_end": sw.branch_end or None, "rows": rows}
     if sw.branch_end:
-        print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
+        _say(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
     if any(s.status == "converged" for s in sols):
         fig = sweep_figure(param, values, sols, name=sf.scene.name, reading=sf.scene.model.label)
@@ -746,7 +773,7 @@ def _cmd_extremes(args) -> int:
              + ("" if math.isnan(wb) else f"; worst balance error of a flow {wb:.0e}"))
     for p in write(rows, out, title):
         print(f"wrote {p}")
-    print(title)
+    _say(title)
     return 1 if c["error"] else 0
 
 

@@ -252,3 +252,31 @@ def test_check_lists_every_problem_of_a_file_one_line_each(tmp_path, monkeypatch
     lines = cap.err.splitlines()
     assert cap.out == "" and len(lines) == 3 and all(x.startswith("chute: error: bad.toml: ") for x in lines)
     assert {x.split(": ")[3].split(" ")[0] for x in lines} == {"flow.alpha_deg", "flow.alpha_dge", "flow.holdup"}
+
+
+def test_a_long_failure_message_is_wrapped_on_the_terminal_and_whole_in_the_summary(tmp_path, monkeypatch,
+                                                                                     capsys):
+    from bvp_chute.cli import WIDTH, main
+    (tmp_path / "steep.toml").write_text(NO_FLOW)
+    monkeypatch.chdir(tmp_path)
+    assert main(["solve", "steep.toml", "--out", "o", "--guess", "dense"]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    message = summary["message"]
+    assert len(message) > 2 * WIDTH                              # long enough to need wrapping
+    assert all(len(ln) <= WIDTH for ln in lines)
+    n = 1 + next(i for i, ln in enumerate(lines[1:]) if not ln.startswith("    "))
+    assert n >= 3                                                # the status line and its continuations
+    assert " ".join(" ".join(lines[:n]).split()) == f"steep: {summary['status']} ({' '.join(message.split())})"
+
+def test_branch_without_a_start_says_which_start_has_a_state(tmp_path, monkeypatch, capsys):
+    from bvp_chute.cli import main
+    monkeypatch.chdir(tmp_path)
+    # figure 9 under derived has no dense state; the README's branch picture is of --reading printed
+    assert main(["branch", "fig9", "--param", "alpha_deg", "--range", "19:23", "--guess", "dense", "--out",
+                 "br"]) == 1
+    out = " ".join(capsys.readouterr().out.split())
+    assert "fig9: no start (not_converged" in out
+    assert "without --guess dense, the starts reach a dilute flowing state (start dilute) under the derived " \
+           "reading; follow it with --guess dilute" in out
+    assert "`chute solve fig9 --all` lists every state" in out and "--reading printed" in out

@@ -128,6 +128,8 @@ def test_solve_all_writes_states_csv_and_a_combined_figure(tmp_path):
     assert len(rows) == len(folders) >= 1
     assert [r["state"] for r in rows] == [str(k) for k in range(1, len(rows) + 1)]
     assert {r["class"] for r in rows} <= {"flowing", "plug", "nonphysical"} and "slip_velocity" in rows[0]
+    summaries = [json.loads((tmp_path / "a" / f / "summary.json").read_text()) for f in folders]
+    assert [r["reading"] for r in rows] == [s["reading"] for s in summaries] == ["derived"] * len(rows)
     assert (tmp_path / "a" / "all_states.png").read_bytes()[:4] == PNG
     rec = json.loads((tmp_path / "a" / "run.json").read_text())
     assert {"states.csv", "all_states.png"} <= set(rec["files"])

@@ -194,7 +194,8 @@ def test_cli_reproduce_rejects_bad_target(tmp_path):
 
 @pytest.mark.slow
 def test_reproduce_all(tmp_path):
-    """The full report (30-60 min on 2 cores): every section present, the counts in it."""
+    """The full report, in one process (with ``--jobs 2`` its last recorded cold run took 982 s on
+    2 cores; README): every section present, the counts in it."""
     from bvp_chute.reproduce.report import reproduce
     path = reproduce("all", tmp_path, quiet=True)
     text = path.read_text()

@@ -88,18 +88,19 @@ def save(sol: Solution, out_dir) -> list[Path]:
 
 
 #: Leading columns of ``states.csv`` (``solve --all``); the state's scalars follow.
-STATES_LEAD = ("state", "class", "regime", "guess", "status", "success")
+STATES_LEAD = ("state", "class", "regime", "guess", "status", "success", "reading")
 
 
 def write_states_csv(sols, path: Path) -> Path:
-    """One row per state of ``solve --all``: its number, class, regime, start, then the scalars of
-    the state itself (flowing or not; ``height_0.01`` etc.)."""
+    """One row per state of ``solve --all``: its number, class, regime, start, the reading (its
+    label, as summary.json's ``reading``), then the scalars of the state itself (flowing or not;
+    ``height_0.01`` etc.)."""
     rows = []
     for k, s in enumerate(sols, 1):
         st = s.state.summary() if s.state is not None else {}
         rows.append({"state": k, "class": s.verdict, "regime": st.get("regime", ""), "guess": s.guess,
-                     "status": s.status, "success": s.success, **_flat({k_: v for k_, v in st.items()
-                                                                        if k_ != "regime"})})
+                     "status": s.status, "success": s.success, "reading": s.scene.model.label,
+                     **_flat({k_: v for k_, v in st.items() if k_ not in ("regime", "reading")})})
     return _write_rows(rows, STATES_LEAD, path)
 
 
