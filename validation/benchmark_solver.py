@@ -1,10 +1,11 @@
 """Benchmark: cold solves, warm continuation steps, analytic vs finite-difference Jacobians.
 
-Run:  python validation/benchmark_solver.py [--repeat N]
+Run:  python validation/benchmark_solver.py [--repeat N] [--out DIR]
 
 Times are medians of N repeats; the analytic/FD ratio is measured in the same run with
 the two interleaved, so machine noise affects both alike.  Prints a table and writes
-validation/results/benchmark_solver.json.
+DIR/benchmark_solver.json (default out/validation; ``--out validation/results`` updates the
+committed one).
 """
 from __future__ import annotations
 
@@ -33,6 +34,8 @@ def _time(fn, repeat):
 def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--out", default="out/validation",
+                    help="output folder (default out/validation; validation/results updates the committed table)")
     args = ap.parse_args(argv)
     rows = []
     for name, guess in CASES:
@@ -62,8 +65,8 @@ def main(argv=None):
               f"{1e3 * r['cold_fd_s']:11.1f} {r['cold_fd_over_analytic']:6.2f} {1e3 * r['auto_guess_s']:9.1f} "
               f"{1e3 * r['warm_step_analytic_s']:9.1f} {1e3 * r['warm_step_fd_s']:8.1f} "
               f"{r['warm_fd_over_analytic']:6.2f}")
-    out = Path(__file__).resolve().parent / "results"
-    out.mkdir(exist_ok=True)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     (out / "benchmark_solver.json").write_text(json.dumps(rows, indent=2) + "\n")
 
 

@@ -8,12 +8,14 @@ surface velocity, flow rate, wall w and the largest |nu| difference at the nodes
 fitted to C n^-p over successive n.  The expected order is 2 (module docstring of
 bvp_chute.paper_scheme).
 
-    python validation/paper_scheme_grid_refinement.py [--quick]
+    python validation/paper_scheme_grid_refinement.py [--quick] [--out DIR]
 
-writes validation/results/paper_scheme_grid_refinement.md and .json.
+writes DIR/paper_scheme_grid_refinement.md and .json (default out/validation; ``--out
+validation/results`` updates the committed tables).
 """
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import sys
@@ -50,7 +52,9 @@ def fixed_height(scene, guess):
 
 def study(name, guess, ns=NS):
     scene = BUILTIN[name]
-    ref = solve(scene, SolverOptions(tol=1e-10, max_nodes=200000), guess=guess)
+    # a reference, not a failing start: no cold-start mesh cap below max_nodes, no wall-clock budget
+    ref = solve(scene, SolverOptions(tol=1e-10, max_nodes=200000, start_max_nodes=200000, attempt_seconds=1e6,
+                                     time_budget=1e6), guess=guess)
     assert ref.success and ref.regime == guess, (name, ref.status, ref.regime)
     H = fixed_height(scene, guess)
     rows = []
@@ -87,11 +91,15 @@ def markdown(results) -> str:
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    ns = NS[:4] if "--quick" in argv else NS
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="the four coarsest grids only")
+    ap.add_argument("--out", default="out/validation",
+                    help="output folder (default out/validation; validation/results updates the committed table)")
+    args = ap.parse_args(argv)
+    ns = NS[:4] if args.quick else NS
     warnings.simplefilter("ignore", RuntimeWarning)
     results = [study(name, g, ns) for name, g in CASES]
-    d = ROOT / "validation" / "results"
+    d = Path(args.out)
     d.mkdir(parents=True, exist_ok=True)
     (d / "paper_scheme_grid_refinement.json").write_text(json.dumps(results, indent=2))
     md = markdown(results)
