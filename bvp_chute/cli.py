@@ -19,8 +19,10 @@ unchanged, nothing else.  ``chute --version`` prints the version and commit.
 
 SCENE is a path to a TOML scene file (:mod:`bvp_chute.io.scenefile`) or a built-in name
 (:mod:`bvp_chute.model.scenes`).  Exit codes: 0 a flowing state; 1 no flowing state (the
-summary is still written, with the reason); 2 invalid input or usage (one line on stderr,
-no traceback, nothing written); 130 interrupted (Ctrl-C: one line, and run.json says so).  Input is checked completely before any solve starts; only errors of that
+summary is still written, with the reason); 2 invalid input or usage (one line on stderr a
+problem, no traceback, nothing written); 130 interrupted (Ctrl-C: one line, and run.json says
+so; with ``--json`` the JSON document too); 141 stdout's reader went away (``chute scenes |
+head -2``: quietly).  Input is checked completely before any solve starts; only errors of that
 phase become exit 2, so a ValueError from inside a solve (a bug) still shows its traceback.
 """
 from __future__ import annotations
@@ -107,7 +109,7 @@ def _parser():
     ap = _Parser(prog="chute", description="Steady granular flow down a bumpy inclined chute "
                  "(Cao, Ahmadi & Massoudi 1996).  SCENE is a .toml scene file or a built-in name "
                  "(`chute scenes`).  Exit codes: 0 a flowing state, 1 no flowing state, 2 invalid input (nothing "
-                 "written), 130 interrupted (DIR/run.json says so).")
+                 "written), 130 interrupted (DIR/run.json says so), 141 stdout closed by its reader.")
     ap.add_argument("--version", action="version", version=_version_text(),
                     help="print the package version and git commit, and exit")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
@@ -797,7 +799,8 @@ def _one_line(e) -> str:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit code (0 a flow, 1 none, 2 invalid input, 130 interrupted)."""
+    """Run the command line; returns the exit code (0 a flow, 1 none, 2 invalid input, 130 interrupted,
+    141 stdout closed by its reader)."""
     def show(message, category, filename, lineno, file=None, line=None):
         print(f"chute: warning: {_one_line(message)}", file=sys.stderr)
 
