@@ -14,13 +14,16 @@
     chute extremes [--out DIR]           the robustness grid
 
 Every command takes ``--json`` (one JSON document on stdout) and ``--quiet``; every command
-that writes a folder records ``DIR/run.json`` (:mod:`bvp_chute.io.runlog`) and removes its
-own earlier files there first.  ``chute --version`` prints the version and commit.
+that writes a folder records in ``DIR/run.json`` exactly the files it wrote, with their checksums
+(:mod:`bvp_chute.io.runlog`), and first removes those of its previous run there that are
+unchanged, nothing else.  ``chute --version`` prints the version and commit.
 
 SCENE is a path to a TOML scene file (:mod:`bvp_chute.io.scenefile`) or a built-in name
 (:mod:`bvp_chute.model.scenes`).  Exit codes: 0 a flowing state; 1 no flowing state (the
-summary is still written, with the reason); 2 invalid input or usage (one line on stderr,
-no traceback, nothing written); 130 interrupted (Ctrl-C: one line, and run.json says so).  Input is checked completely before any solve starts; only errors of that
+summary is still written, with the reason); 2 invalid input or usage (one line on stderr a
+problem, no traceback, nothing written); 130 interrupted (Ctrl-C: one line, and run.json says
+so; with ``--json`` the JSON document too); 141 stdout's reader went away (``chute scenes |
+head -2``: quietly).  Input is checked completely before any solve starts; only errors of that
 phase become exit 2, so a ValueError from inside a solve (a bug) still shows its traceback.
 """
 from __future__ import annotations
@@ -31,6 +34,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -38,7 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from .io.progress import Progress
-from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind
+from .io.saved import BRANCH_COLUMNS, KINDS, folder_kind, value_folder, value_texts
+from .io import runlog
 from .io.runlog import RUN_FILE, RunFolder, git_commit, package_version
 from .io.results import (jsonable, run_record, summary_dict, sweep_row, write_branch_csv, write_branch_json,
                          write_crosscheck, write_solution, write_states_csv, write_sweep_rows)
@@ -107,7 +112,7 @@ def _parser():
     ap = _Parser(prog="chute", description="Steady granular flow down a bumpy inclined chute "
                  "(Cao, Ahmadi & Massoudi 1996).  SCENE is a .toml scene file or a built-in name "
                  "(`chute scenes`).  Exit codes: 0 a flowing state, 1 no flowing state, 2 invalid input (nothing "
-                 "written), 130 interrupted (DIR/run.json says so).")
+                 "written), 130 interrupted (DIR/run.json says so), 141 stdout closed by its reader.")
     ap.add_argument("--version", action="version", version=_version_text(),
                     help="print the package version and git commit, and exit")
     sub = ap.add_subparsers(dest="cmd", required=True, metavar="COMMAND")
@@ -170,8 +175,8 @@ def _parser():
     pl.add_argument("--out", default=None, metavar="FILE",
                     help="the picture to write, .png, .pdf or .svg (default DIR/replot.png for one DIR, "
                     "./overlay.png for several); only this one file is written, no run.json")
-    pl.add_argument("--y", default="flow_rate", metavar="QUANTITY",
-                    help=f"for a branch folder, the quantity drawn against the parameter: one of "
+    pl.add_argument("--y", default=None, metavar="QUANTITY",
+                    help=f"for a branch folder (only), the quantity drawn against the parameter: one of "
                     f"{', '.join(BRANCH_COLUMNS)} (default flow_rate)")
     sc = sub.add_parser("scenes", help="list the built-in scenes, or print one as a scene file")
     sc.add_argument("name", nargs="?", help="print this built-in scene as TOML")
@@ -245,6 +250,13 @@ class _Run:
     created = False
     argv: list = []
     result = None
+    quiet = False
+
+
+def _note(line):
+    """A file the run leaves in place or moves aside (:mod:`bvp_chute.io.runlog`): one line on stderr."""
+    if not _Run.quiet:
+        print(f"chute: note: {line}", file=sys.stderr)
 
 
 def _out_dir(text) -> Path:
@@ -258,7 +270,9 @@ def _out_dir(text) -> Path:
     try:
         out.mkdir(parents=True, exist_ok=True)
         if _Run.folder is None:
-            _Run.folder = RunFolder(out, " ".join(["chute", *_Run.argv]), _Run.argv).start()
+            _Run.folder = RunFolder(out, " ".join(["chute", *_Run.argv]), _Run.argv, notify=_note).start()
+    except ValueError as e:                    # a run.json there that chute did not write
+        raise _Usage(f"--out = {text!r}: {e}") from None
     except OSError as e:
         raise _Usage(f"--out = {text!r} cannot be created ({e.strerror}); allowed: a writable folder") from None
     return out
@@ -276,6 +290,17 @@ def _extra(sf, opt, scene=None) -> dict:
     return run_record(scene or sf.scene, opt, source=sf.source, method=sf.method)
 
 
+#: messages are wrapped to this many columns (a failure's reason runs to 700 characters; summary.json
+#: keeps it whole), continuation lines indented under their first
+WIDTH = 100
+
+
+def _say(text: str, indent: str = "    "):
+    """Print one message wrapped to ``WIDTH`` columns, its continuation lines indented by ``indent``."""
+    print(textwrap.fill(text, width=WIDTH, subsequent_indent=indent, break_long_words=False,
+                        break_on_hyphens=False))
+
+
 def _g(v):
     return "n/a" if v is None else f"{v:.6g}"
 
@@ -283,18 +308,18 @@ def _g(v):
 def _print_solution(sol, paths):
     d = sol.summary()
     verdict = f", {sol.verdict}" if sol.verdict else ""
-    print(f"{sol.scene.name}: {sol.status}{verdict} ({sol.message})")
+    _say(f"{sol.scene.name}: {sol.status}{verdict} ({sol.message})")
     if sol.success:
         h, m = d["height"], d["mean_nu"]
-        print(f"  slip velocity {d['slip_velocity']:.6g}, surface velocity {d['surface_velocity']:.6g}, "
+        _say(f"  slip velocity {d['slip_velocity']:.6g}, surface velocity {d['surface_velocity']:.6g}, "
               f"flow rate {d['flow_rate']:.6g}, wall nu {d['wall_nu']:.6g}, max nu {d['max_nu']:.6g}")
-        print(f"  holdup {d['holdup']:.6g}, H(1e-2) = {_g(h['0.01'])} (1e-3: {_g(h['0.001'])}, "
+        _say(f"  holdup {d['holdup']:.6g}, H(1e-2) = {_g(h['0.01'])} (1e-3: {_g(h['0.001'])}, "
               f"1e-4: {_g(h['0.0001'])}), mean nu = {_g(m['0.01'])}, regime {sol.regime}, "
               f"reading {sol.scene.model.label}, model {sol.variant}, nodes {sol.nodes}, "
               f"balances: mass {d['mass_balance_error']:.1e}, momentum {d['momentum_balance_error']:.1e}, "
               f"energy {d['energy_balance_error']:.1e}")
     elif sol.verdict:
-        print(f"  a converged {sol.verdict} state, not a flow; its profile is written, summary.json "
+        _say(f"  a converged {sol.verdict} state, not a flow; its profile is written, summary.json "
               "records the class, the reasons and the numbers")
     else:
         print("  no steady flowing solution was found; summary.json records the reason")
@@ -308,19 +333,33 @@ def _cmd_solve(args) -> int:
     sf = _load(args)
     opt = _options(sf, args)
     if args.all and sf.scene.holdup is None:
-        raise _Usage(f"--all needs a holdup; scene {sf.scene.name!r} gives a height")
+        raise _Usage(_all_needs_holdup(sf, args.scene))
     if sf.method == "paper":
         if args.guess not in (None, "dilute", "dense"):
             raise _Usage(f"--guess = {args.guess!r} is not valid for the §5 scheme; allowed: 'dilute', 'dense'")
         return _crosscheck(sf, opt, _out_dir(args.out), args.guess or "dilute")
+    jobs = _jobs(args)
     out = _out_dir(args.out)
     if args.all:
-        return _solve_all(sf, opt, out, _jobs(args))
+        return _solve_all(sf, opt, out, jobs)
     sol = solve(sf.scene, opt, guess=args.guess)
     paths = write_solution(sol, out, extra=_extra(sf, opt))
     _Run.result = summary_dict(sol, _extra(sf, opt))
     _print_solution(sol, paths)
     return 0 if sol.success else 1
+
+
+def _all_needs_holdup(sf, given) -> str:
+    """What to do when ``--all`` meets a scene that gives a height (one line)."""
+    sc = sf.scene
+    how = ("replace flow.height and flow.surface_nu by flow.holdup = M (any M > 0; `chute solve {0}` reports the "
+           "holdup of the height's state when it finds one)")
+    if sf.source == "built-in":
+        return (f"--all needs a holdup; scene {given!r} gives flow.height = {sc.height:g}; allowed: a scene with "
+                f"flow.holdup: write it out with `chute scenes {given} > {given}.toml`, {how.format(given)}, then "
+                f"run `chute solve {given}.toml --all`")
+    return (f"--all needs a holdup; {sf.source} gives flow.height = {sc.height:g}; allowed: a scene with "
+            f"flow.holdup: in {sf.source}, {how.format(sf.source)}")
 
 
 def _solve_all(sf, opt, out, jobs=1) -> int:
@@ -330,22 +369,21 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
     flows = [s for s in sols if s.success]
     others = ", ".join(f"{sum(s.verdict == v for s in sols)} {v}" for v in ("plug", "nonphysical")
                        if any(s.verdict == v for s in sols))
-    print(f"{sf.scene.name}: {len(flows)} distinct flowing steady state(s) found"
+    _say(f"{sf.scene.name}: {len(flows)} distinct flowing steady state(s) found"
           + (f" (and {others} converged state(s), not flows)" if others else ""))
     _Run.result = []
     for k, sol in enumerate(sols, 1):
         paths = write_solution(sol, out / f"state_{k}", extra=_extra(sf, opt), state=k)
         _Run.result.append(summary_dict(sol, {**_extra(sf, opt), "state": k}))
         st = sol.state
-        print(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
+        _say(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
               f"slip {st.slip_velocity:.6g}, max nu {st.max_nu:.4g}, H(1e-2) {st.height[1e-2]:.4g}; "
               f"wrote {paths[0].parent}/")
     if sols:
         from .io.plots import states_figure
         print(f"  wrote {write_states_csv(sols, out / 'states.csv')}")
         fig = states_figure(sols, name=sf.scene.name, reading=sf.scene.model.label)
-        fig.savefig(out / "all_states.png", dpi=130)
-        print(f"  wrote {out / 'all_states.png'}")
+        print(f"  wrote {runlog.save_figure(fig, out / 'all_states.png', dpi=130)}")
     return 0 if flows else 1
 
 
@@ -397,8 +435,7 @@ def _cmd_census(args) -> int:
     rng = results[1] if drawn else tgt
     paths = [write_states_csv(rng.curve, sc.model.label, out / "states.csv")]
     fig = census_figure(rng, tgt if rng is not tgt or tgt.height is not None else None)
-    fig.savefig(out / "census.png", dpi=130)
-    paths.append(out / "census.png")
+    paths.append(runlog.save_figure(fig, out / "census.png", dpi=130))
     rec = census_record(tgt, rng)
     if len(tgt.holdups) == 2 and tgt.height is None:
         cu = tgt.curve
@@ -412,8 +449,7 @@ def _cmd_census(args) -> int:
     else:
         flowing = any(st.flowing for st in tgt.states)
     rec.update(run_record(sc, sf.solver, source=sf.source, method="census"))
-    (out / "summary.json").write_text(json.dumps(rec, indent=2, default=jsonable) + "\n")
-    paths.append(out / "summary.json")
+    paths.append(runlog.write_text(out / "summary.json", json.dumps(rec, indent=2, default=jsonable) + "\n"))
     _Run.result = rec
     where = (f"holdups {tgt.holdups[0]:g}-{tgt.holdups[1]:g}" if len(tgt.holdups) == 2 and tgt.height is None
              else f"holdup {tgt.holdups[0]:g}" if tgt.height is None else f"H({tgt.surface_nu:g}) = {tgt.height:g}")
@@ -455,14 +491,14 @@ def _crosscheck(sf, opt, out, guess) -> int:
     if sf.scene.holdup is None:
         pre = solve(sf.scene, opt)
         if not pre.success:
-            print(f"{sf.scene.name}: no comparison (the scene gives a height and the collocation solve found no "
+            _say(f"{sf.scene.name}: no comparison (the scene gives a height and the collocation solve found no "
                   f"flowing state: {pre.status}, so there is no holdup for the §5 scheme)")
             return 1
     res = crosscheck(sf.scene, solver_options=opt, guess=guess)
     paths = write_crosscheck(res, out, title=sf.scene.name)
     _Run.result = {k: v for k, v in res.items() if not k.startswith("_")}
     p, c = res["paper"], res["collocation"]
-    print(f"{sf.scene.name}: paper scheme {p['status']} in {res['paper_iterations']} iterations "
+    _say(f"{sf.scene.name}: paper scheme {p['status']} in {res['paper_iterations']} iterations "
           f"({res['paper_time_s']:.2f} s); collocation {c['status']} ({c.get('regime')}, "
           f"{res['collocation_nodes']} nodes, {res['collocation_time_s']:.2f} s)")
     cmp_ = res.get("comparison")
@@ -473,7 +509,7 @@ def _crosscheck(sf, opt, out, guess) -> int:
         for k, v in cmp_.get("profiles", {}).items():
             print(f"  max |{k}_paper - {k}_collocation| = {v['max_abs']:.3g} ({v['max_rel']:.2e} of max |{k}|)")
     else:
-        print(f"  not compared: {p.get('message', '')}")
+        _say(f"  not compared: {p.get('message', '')}")
     print("  wrote " + ", ".join(map(str, paths)))
     return 0 if res["agree"] else 1
 
@@ -501,13 +537,14 @@ def _cmd_branch(args) -> int:
     opt = replace(sf.solver, formulation="overburden")
     start = solve(sf.scene, opt, guess=args.guess)
     if start.status != "converged":
-        print(f"{sf.scene.name}: no start ({start.status}: {start.message})")
+        _say(f"{sf.scene.name}: no start ({start.status}: {start.message})")
+        _say("  " + _no_start_hint(sf, args, opt))
         return 1
     if sf.scene.holdup is None:                # a height scene: branch from the state at the holdup found
         start = replace(start, scene=sf.scene.with_(height=None, holdup=start.holdup))
         v0 = float(getattr(start.scene, args.param))
         if not lo <= v0 <= hi:
-            print(f"{sf.scene.name}: the height target's state has {args.param} = {v0:g}, outside --range "
+            _say(f"{sf.scene.name}: the height target's state has {args.param} = {v0:g}, outside --range "
                   f"{args.range}; nothing followed")
             return 1
     br = follow_both(start, args.param, lo, hi, max_points=args.max_points, options=replace(opt, continuation=False))
@@ -520,16 +557,31 @@ def _cmd_branch(args) -> int:
                                for v in ("flowing", "plug", "nonphysical")}}
     counts = ", ".join(f"{sum(p.solution.verdict == v for p in br.points)} {v}"
                        for v in ("flowing", "plug", "nonphysical"))
-    print(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
+    _say(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
           f"({start.state.regime} {start.verdict} start; {counts}), {br.wall_time_s:.1f} s; "
           f"stopped: {br.stop_reason}")
     for f in br.folds:
-        print(f"  fold at {args.param} = {f['value']:.6g} (accuracy {f['accuracy']:.1e}), on a {f['verdict']} "
+        _say(f"  fold at {args.param} = {f['value']:.6g} (accuracy {f['accuracy']:.1e}), on a {f['verdict']} "
               f"part of the branch: flow rate {f['flow_rate']:.6g}, slip {f['slip_velocity']:.4g}, "
               f"max nu {f['max_nu']:.4g}")
     for p in paths:
         print(f"  wrote {p}")
     return 0
+
+
+def _no_start_hint(sf, args, opt) -> str:
+    """What to try when ``chute branch`` finds no start: the states the census finds, if any."""
+    every = f"`chute census {args.scene}` lists every steady state"
+    other = "; under another --reading the states differ (the paper's wall terms as printed: --reading printed)"
+    if args.guess is None:
+        return f"the census found no steady state to start from: {every}{other}"
+    alt = solve(sf.scene, opt)                 # the census, as chute solve runs it
+    if alt.status == "converged" and alt.state is not None:
+        n = alt.census["states"] if alt.census else 1
+        return (f"without --guess {args.guess}, the census finds {n} state(s), and the branch starts from the "
+                f"densest flowing one, a {alt.state.regime} {alt.verdict} state, under the {sf.scene.model.label} "
+                f"reading; {every}{other}")
+    return f"the census finds no state to start from either ({alt.status}): {every}{other}"
 
 
 def _branch_y(y):
@@ -544,7 +596,8 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg")
 def _cmd_plot(args) -> int:
     """Redraw (one DIR) or overlay (several) saved results; reads files only, never solves."""
     from .io import plots, saved
-    _branch_y(args.y)
+    if args.y is not None:
+        _branch_y(args.y)
     kinds = []
     for d in args.dirs:
         kind = folder_kind(d)
@@ -552,6 +605,9 @@ def _cmd_plot(args) -> int:
             what = "does not exist" if not Path(d).exists() else "is not a folder chute wrote"
             raise _Usage(f"DIR = {d!r} {what}; allowed: a folder with " + ", ".join(
                 f"{v} ({k})" for k, v in KINDS.items()))
+        if args.y is not None and kind != "branch":
+            raise _Usage(f"--y = {args.y!r} is not valid for DIR = {d!r} (a {kind} folder, drawn as profiles against "
+                         "eta); allowed: --y with a branch folder only")
         kinds.append(kind)
     if len(args.dirs) > 1 and "branch" in kinds:
         bad = args.dirs[kinds.index("branch")]
@@ -568,12 +624,14 @@ def _cmd_plot(args) -> int:
     else:
         out = Path(args.dirs[0]) / "replot.png" if len(args.dirs) == 1 else Path("overlay.png")
     try:
+        labels = None
         if len(args.dirs) == 1:
-            fig, what = _replot(args.dirs[0], kinds[0], args.y, plots, saved)
+            fig, what = _replot(args.dirs[0], kinds[0], args.y or "flow_rate", plots, saved)
         else:
             items = []
             for d, kind in zip(args.dirs, kinds):
                 items += _profiles_of(d, kind, saved, tag=True)
+            labels = [p.label for p in items]
             fig = plots.profiles_figure(items, title=f"{len(items)} saved states from {len(args.dirs)} folders")
             what = f"{len(items)} profiles overlaid"
     except (OSError, ValueError, KeyError, IndexError) as e:
@@ -583,28 +641,49 @@ def _cmd_plot(args) -> int:
         print(f"{args.dirs[0]}: nothing to draw ({what}); nothing written")
         return 1
     out.parent.mkdir(parents=True, exist_ok=True)
+    if args.out is None:                       # the default name: a user's own file of that name is kept
+        runlog.writing_extra(out, notify=_note)
     fig.savefig(out, dpi=130)
-    _Run.result = {"file": str(out), "kinds": kinds, "drawn": what}
+    # recorded in the run.json of the folder it lands in, so that folder's next run removes it if unchanged
+    recorded = runlog.record_extra(out, " ".join(["chute", *_Run.argv]))
+    _Run.result = {"file": str(out), "kinds": kinds, "drawn": what, "recorded_in_run_json": recorded}
+    if labels is not None:
+        _Run.result["labels"] = labels
     print(f"{what}; wrote {out}")
     return 0
 
 
+def _state_class(p) -> str:
+    """'dilute flowing', 'dense plug', or 'no converged state (status)': the class of a saved state."""
+    if not p.converged:
+        return f"no converged state ({p.status or 'failed'})"
+    return f"{p.regime} {p.verdict}" if p.regime else p.verdict
+
+
 def _profiles_of(d, kind, saved, tag=False):
-    """The saved profiles of one folder, labelled (with the folder's name when ``tag``)."""
+    """The saved profiles of one folder, labelled (with the folder's name when ``tag``): an overlay
+    names each curve's folder, scene or value, reading and class (``out: fig9, derived, dilute flowing``)."""
     from .io.plots import param_label
     name = Path(d).name or str(d)
+    head = f"{name}: " if tag else ""
     if kind == "profile":
         p = saved.load_profile(d)
-        p.label = f"{name}: {p.name}" if tag else p.name
+        p.label = head + (f"{p.name}, {p.reading}, {_state_class(p)}" if tag else p.name)
         return [p]
     if kind == "sweep":
         sw = saved.load_sweep(d)
-        for v, p in zip(sw.values, sw.profiles):
-            p.label = (f"{name}: " if tag else "") + param_label(sw.param, v)
+        try:
+            texts = value_texts(sw.values)
+        except ValueError:                   # a folder of an earlier version with a value twice
+            texts = [f"{v:g}" for v in sw.values]
+        for v, t, p in zip(sw.values, texts, sw.profiles):
+            p.label = head + param_label(sw.param, v, t) + (f", {p.reading or sw.reading}, {_state_class(p)}"
+                                                            if tag else "")
         return sw.profiles
     out = saved.load_states(d)
     for p in out:
-        p.label = (f"{name}: " if tag else "") + f"state {p.state}: {p.regime} {p.verdict}, slip {p.slip_velocity:.3g}"
+        p.label = head + f"state {p.state}" + (f", {p.reading}" if tag else "") + \
+            f": {_state_class(p)}, slip {p.slip_velocity:.3g}"
     return out
 
 
@@ -664,11 +743,16 @@ def _cmd_scenes(args) -> int:
 
 def _cmd_report(args) -> int:
     try:
-        from symbolic.report import write_report
+        from symbolic.report import TITLE, build_report
+        from symbolic.report.doc import render_md, render_tex
     except ImportError as e:
         raise _Usage(f"the report needs sympy and the symbolic package ({e}); "
                      "install with pip install -e '.[symbolic]'") from None
-    for p in write_report(_out_dir(args.out)):
+    out = _out_dir(args.out)
+    doc, _ = build_report()
+    # what symbolic.report.write_report writes, through the run's record of its files
+    for p in (runlog.write_text(out / "derivation.md", render_md(doc), encoding="utf-8"),
+              runlog.write_text(out / "derivation.tex", render_tex(doc, TITLE), encoding="utf-8")):
         print(f"wrote {p}")
     return 0
 
@@ -712,41 +796,48 @@ def _cmd_sweep(args) -> int:
             scene_at(sf.scene, param, v)
         except ValueError as e:
             raise _Usage(f"--values: {e}") from None
-    out = _out_dir(args.out)
+    try:
+        texts = dict(zip(values, value_texts(values)))            # distinct values, distinct folders
+    except ValueError as e:
+        raise _Usage(f"--values = {args.values!r}: {e}") from None
     jobs = _jobs(args)
+    out = _out_dir(args.out)
     bar = Progress(len(values), f"sweep {param}")
-    done = []
+    done, folders = [], set()
 
     def each(v, sol, reached, seconds):
-        write_solution(sol, out / f"{param}_{v:g}", extra={**_extra(sf, opt, scene_at(sf.scene, param, v)),
-                                                            "reached": reached}, picture=args.pictures)
-        done.append(sweep_row(param, v, sol, reached))
+        folder = value_folder(param, texts[v])
+        write_solution(sol, out / folder, extra={**_extra(sf, opt, scene_at(sf.scene, param, v)),
+                                                 "reached": reached}, picture=args.pictures)
+        folders.add(folder)
+        done.append(sweep_row(param, v, sol, reached, folder))
         write_sweep_rows(done, out / "sweep.csv")      # a partial table survives ^C
-        bar.step(f"{param} = {v:g}: {sol.status} ({seconds:.1f} s)")
+        bar.step(f"{param} = {texts[v]}: {sol.status} ({seconds:.1f} s)")
 
     with executor_for(jobs) as ex:
         sw = sweep(sf.scene, param, values, opt, on_result=each,
                    on_branch_end="cold" if args.past_folds else "stop", executor=ex, chunks=jobs)
     bar.close()
     sols, how = sw.solutions, sw.reached
-    rows = [sweep_row(param, v, s_, r_) for v, s_, r_ in zip(values, sols, how)]
+    rows = [sweep_row(param, v, s_, r_, value_folder(param, texts[v])) for v, s_, r_ in zip(values, sols, how)]
     paths = [write_sweep_rows(rows, out / "sweep.csv")]     # in value order, not-attempted values too
     _Run.result = {"branch_end": sw.branch_end or None, "rows": rows}
     if sw.branch_end:
-        print(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
+        _say(f"the branch ended {sw.branch_end}" + ("" if args.past_folds else
               "; the values beyond were not attempted (--past-folds solves them from cold starts)"))
     if any(s.status == "converged" for s in sols):
         fig = sweep_figure(param, values, sols, name=sf.scene.name, reading=sf.scene.model.label)
-        fig.savefig(out / "profiles.png", dpi=130)
-        paths.append(out / "profiles.png")
+        paths.append(runlog.save_figure(fig, out / "profiles.png", dpi=130))
     for v, s, r in zip(values, sols, how):
         extra = (f"slip {s.slip_velocity:.4g}, flow rate {s.flow_rate:.4g}, max nu {s.max_nu:.4g}"
                  if s.success else s.message[:160])
         label = s.status + (f" ({s.verdict})" if s.verdict else "")
-        print(f"{param} = {v:<10g} {label:24s} {extra}  [{r}]")
+        print(f"{param} = {texts[v]:<10s} {label:24s} {extra}  [{r}]")
     for p in paths:
         print(f"wrote {p}")
-    print(f"wrote {len(values)} folder(s) {out}/{param}_*/ (profile.csv, summary.json, profile.png)")
+    # the folders actually written (each value has its own: value_texts keeps them apart)
+    print(f"wrote {len(folders)} folder(s) {out}/{param}_*/ (profile.csv, summary.json"
+          + (", profile.png)" if args.pictures else ")"))
     if sw.n_flowing < len(sols):
         print(f"{len(sols) - sw.n_flowing} of {len(sols)} values found no flowing state")
         return 1
@@ -789,7 +880,7 @@ def _cmd_extremes(args) -> int:
              + ("" if math.isnan(wb) else f"; worst balance error of a flow {wb:.0e}"))
     for p in write(rows, out, title):
         print(f"wrote {p}")
-    print(title)
+    _say(title)
     return 1 if c["error"] else 0
 
 
@@ -813,18 +904,22 @@ def _one_line(e) -> str:
 
 
 def main(argv=None) -> int:
-    """Run the command line; returns the exit code (0 a flow, 1 none, 2 invalid input, 130 interrupted)."""
+    """Run the command line; returns the exit code (0 a flow, 1 none, 2 invalid input, 130 interrupted,
+    141 stdout closed by its reader)."""
     def show(message, category, filename, lineno, file=None, line=None):
         print(f"chute: warning: {_one_line(message)}", file=sys.stderr)
 
     argv = list(sys.argv[1:] if argv is None else argv)
-    _Run.folder, _Run.created, _Run.argv, _Run.result = None, False, argv, None
+    _Run.folder, _Run.created, _Run.argv, _Run.result, _Run.quiet = None, False, argv, None, False
     real_stdout = sys.stdout
     quiet_before = Progress.default_quiet
+    as_json = False
     with warnings.catch_warnings():
         warnings.showwarning = show
         try:
             args = _parser().parse_args(argv)
+            as_json = args.json
+            _Run.quiet = args.quiet
             Progress.default_quiet = args.quiet or args.json
             sink = open(os.devnull, "w") if args.quiet else (sys.stderr if args.json else real_stdout)
             try:
@@ -835,27 +930,59 @@ def main(argv=None) -> int:
                     sink.close()
             rec = _Run.folder.finish("complete", rc) if _Run.folder else None
             if args.json:
-                print(json.dumps({"exit_code": rc, "result": _Run.result, "run": rec}, indent=1,
+                print(json.dumps({"exit_code": rc, "interrupted": False, "result": _Run.result, "run": rec}, indent=1,
                                  default=jsonable), file=real_stdout)
             return rc
         except _Usage as e:
             _abandon()
-            print(f"chute: error: {_one_line(e)}", file=sys.stderr)
+            for line in str(e).splitlines() or [""]:      # one line a problem (a scene file's every error)
+                print(f"chute: error: {_one_line(line)}", file=sys.stderr)
             return 2
+        except BrokenPipeError:
+            # the reader of stdout went away (``chute scenes | head -2``): stop quietly, as a filter
+            # does when SIGPIPE ends it, with its exit code 128 + 13
+            if _Run.folder:
+                _Run.folder.finish("interrupted", EXIT_PIPE)
+            _silence(real_stdout)
+            return EXIT_PIPE
         except OSError as e:
             if _Run.folder:
                 _Run.folder.finish("failed", 2)
             print(f"chute: error: cannot write {e.filename!r} ({e.strerror})", file=sys.stderr)
             return 2
         except KeyboardInterrupt:
-            where = ""
+            where, rec = "", None
             if _Run.folder:
-                _Run.folder.finish("interrupted", 130)
+                rec = _Run.folder.finish("interrupted", 130)
                 where = f"; {_Run.folder.out / RUN_FILE} marks the run interrupted"
             print(f"chute: interrupted{where}", file=sys.stderr)
+            if as_json:                        # a reader of --json always gets its one document
+                with contextlib.suppress(OSError):
+                    print(json.dumps({"exit_code": 130, "interrupted": True, "result": _Run.result, "run": rec},
+                                     indent=1, default=jsonable), file=real_stdout)
             return 130
+        except BaseException:
+            if _Run.folder:                    # a defect: its traceback follows; run.json keeps what was written
+                _Run.folder.finish("failed", None)
+            raise
         finally:
             Progress.default_quiet = quiet_before
+
+
+#: the exit code of a command whose stdout was closed by its reader (killed by SIGPIPE: 128 + 13)
+EXIT_PIPE = 141
+
+
+def _silence(stream):
+    """Point a closed pipe's file descriptor at /dev/null, so the interpreter's flush at exit
+    does not print "Exception ignored ... BrokenPipeError" (the recipe of Python's signal docs)."""
+    try:
+        fd = stream.fileno()
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    except (AttributeError, OSError, ValueError):     # not a real file (a test's capture): nothing to do
+        pass
 
 
 def _abandon():
@@ -863,7 +990,7 @@ def _abandon():
     f = _Run.folder
     if f is None:
         return
-    (f.out / RUN_FILE).unlink(missing_ok=True)
+    f.abandon()
     if _Run.created and f.out.is_dir() and not any(f.out.iterdir()):
         f.out.rmdir()
 

@@ -78,7 +78,9 @@ def test_no_flow_exits_1_and_still_writes_the_summary(tmp_path):
     (tmp_path / "steep.toml").write_text(NO_FLOW)
     out = tmp_path / "out"
     out.mkdir()
-    (out / "profile.png").write_bytes(b"stale picture of an earlier run")
+    # a picture chute did not write (no run.json lists it) is the user's: left alone, never listed
+    # (tests/test_cli_runs.py: a picture of chute's own earlier run is removed)
+    (out / "profile.png").write_bytes(b"a picture of the user's")
     p = chute("solve", "steep.toml", "--out", "out", "--guess", "dense", cwd=tmp_path)
     assert p.returncode == 1, p.stderr
     d = json.loads((out / "summary.json").read_text())
@@ -86,7 +88,8 @@ def test_no_flow_exits_1_and_still_writes_the_summary(tmp_path):
     assert d["success"] is False and d["status"] != "converged" and d["message"]
     assert d["slip_velocity"] is None
     assert _rows(out / "profile.csv") == [PROFILE_COLUMNS]
-    assert not (out / "profile.png").exists()
+    assert (out / "profile.png").read_bytes() == b"a picture of the user's"
+    assert "profile.png" not in json.loads((out / "run.json").read_text())["files"]
     assert d["status"] in p.stdout and "Traceback" not in p.stderr
 
 
@@ -108,7 +111,7 @@ def _edit(old, new):
 
 #: kind -> (scene-file text or None, arguments, substrings of the one-line message)
 BAD = {
-    "unknown key": (_edit("alpha_deg", "alpha_dge"), ["check", "bad.toml"],
+    "unknown key": (_edit("alpha_deg = 20.7", "alpha_deg = 20.7\nalpha_dge = 20.7"), ["check", "bad.toml"],
                     ["flow.alpha_dge", "20.7", "not a known key", "allowed"]),
     "wrong type": (_edit("r = 0.8", 'r = "0.8"'), ["check", "bad.toml"],
                    ["particles.r", '"0.8"', "a number"]),
@@ -236,3 +239,44 @@ def test_crosscheck_command_and_method_paper(tmp_path):
     p = chute("solve", "p10.toml", "--out", "ps", cwd=tmp_path)
     assert p.returncode == 0, p.stdout + p.stderr
     assert json.loads((tmp_path / "ps" / "crosscheck.json").read_text())["agree"]
+
+
+def test_check_lists_every_problem_of_a_file_one_line_each(tmp_path, monkeypatch, capsys):
+    from bvp_chute.cli import main
+    text = _edit("alpha_deg = 20.7", "alpha_deg = 95.0\nalpha_dge = 20.7")
+    text = text.replace("holdup = 2.461 ", "holdup = 2.461\nheight = 23.0 ", 1)
+    (tmp_path / "bad.toml").write_text(text)
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "bad.toml"]) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.splitlines()
+    assert cap.out == "" and len(lines) == 3 and all(x.startswith("chute: error: bad.toml: ") for x in lines)
+    assert {x.split(": ")[3].split(" ")[0] for x in lines} == {"flow.alpha_deg", "flow.alpha_dge", "flow.holdup"}
+
+
+def test_a_long_failure_message_is_wrapped_on_the_terminal_and_whole_in_the_summary(tmp_path, monkeypatch,
+                                                                                     capsys):
+    from bvp_chute.cli import WIDTH, main
+    (tmp_path / "steep.toml").write_text(NO_FLOW)
+    monkeypatch.chdir(tmp_path)
+    assert main(["solve", "steep.toml", "--out", "o", "--guess", "dense"]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    message = summary["message"]
+    assert len(message) > 2 * WIDTH                              # long enough to need wrapping
+    assert all(len(ln) <= WIDTH for ln in lines)
+    n = 1 + next(i for i, ln in enumerate(lines[1:]) if not ln.startswith("    "))
+    assert n >= 3                                                # the status line and its continuations
+    assert " ".join(" ".join(lines[:n]).split()) == f"steep: {summary['status']} ({' '.join(message.split())})"
+
+def test_branch_without_a_start_says_which_start_has_a_state(tmp_path, monkeypatch, capsys):
+    from bvp_chute.cli import main
+    monkeypatch.chdir(tmp_path)
+    # figure 9 under derived has no dense state; the README's branch picture is of --reading printed
+    assert main(["branch", "fig9", "--param", "alpha_deg", "--range", "19:23", "--guess", "dense", "--out",
+                 "br"]) == 1
+    out = " ".join(capsys.readouterr().out.split())
+    assert "fig9: no start (not_converged" in out
+    assert "without --guess dense, the census finds 1 state(s), and the branch starts from the densest flowing " \
+           "one, a dilute flowing state, under the derived reading" in out
+    assert "`chute census fig9` lists every steady state" in out and "--reading printed" in out

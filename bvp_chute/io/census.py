@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..solve.census import CURVE_COLUMNS
+from . import runlog
 from .plots import GREY, new_figure as _figure, style_axes as _style
 
 #: how each class is drawn: colour, marker
@@ -29,7 +30,7 @@ def write_states_csv(curve: dict, reading: str, path: Path) -> Path:
     """One row per zero-curve point: ``STATE_COLUMNS`` (the curve's number, the point's holdup, w_top,
     numbers, class, regime and the reading)."""
     n = len(curve.get("holdup", ()))
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(STATE_COLUMNS)
         for i in range(n):

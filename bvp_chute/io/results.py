@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from ..solve.solution import Solution
+from . import runlog
+from .saved import value_folder, value_texts
 
 PROFILE_COLUMNS = ("eta", "u", "nu", "w", "N", "S", "K", "production", "dissipation")
 #: Leading columns of a sweep's CSV; the summary scalars follow (dicts flattened as
@@ -26,8 +28,9 @@ def write_profile_csv(sol: Solution, path: Path) -> Path:
     """One row per node of a converged state (flowing or not); only the header for a failure."""
     data = np.column_stack([getattr(sol, c) for c in PROFILE_COLUMNS]) if sol.status == "converged" else \
         np.empty((0, len(PROFILE_COLUMNS)))
-    np.savetxt(path, data, delimiter=",", header=",".join(PROFILE_COLUMNS), comments="", fmt="%.12e")
-    return path
+    with runlog.creating(path) as p:
+        np.savetxt(p, data, delimiter=",", header=",".join(PROFILE_COLUMNS), comments="", fmt="%.12e")
+    return p
 
 
 def run_record(scene, solver_options=None, source="Scene", method="collocation") -> dict:
@@ -51,15 +54,17 @@ def summary_dict(sol: Solution, extra: dict | None = None) -> dict:
 
 
 def write_summary_json(sol: Solution, path: Path, extra: dict | None = None) -> Path:
-    path.write_text(json.dumps(summary_dict(sol, extra), indent=2, default=jsonable) + "\n")
-    return path
+    return runlog.write_text(path, json.dumps(summary_dict(sol, extra), indent=2, default=jsonable) + "\n")
 
 
 def write_solution(sol: Solution, out_dir, extra=None, picture=True, state: int | None = None) -> list[Path]:
     """profile.csv, summary.json and (``picture``, a converged state) profile.png into ``out_dir``.
 
     ``state`` (``solve --all``) numbers the state in the picture's title and the summary.
-    A picture of an earlier run is removed when this run has none.
+    When this state has no picture and ``out_dir`` holds a profile.png: outside a command run
+    (the Python API) it is removed, so no picture stands beside a failure; in a run it is
+    left alone, since the run already removed its previous run's unchanged picture and
+    anything else there is not chute's (:mod:`bvp_chute.io.runlog`).
     """
     from .plots import plot_profiles
     out = Path(out_dir)
@@ -70,7 +75,7 @@ def write_solution(sol: Solution, out_dir, extra=None, picture=True, state: int 
     png = out / "profile.png"
     if picture and sol.status == "converged":
         paths.append(plot_profiles([sol], png, states=[state]))
-    elif png.exists():
+    elif png.exists() and runlog.active() is None:
         png.unlink()
     return paths
 
@@ -83,18 +88,19 @@ def save(sol: Solution, out_dir) -> list[Path]:
 
 
 #: Leading columns of ``states.csv`` (``solve --all``); the state's scalars follow.
-STATES_LEAD = ("state", "class", "regime", "guess", "status", "success")
+STATES_LEAD = ("state", "class", "regime", "guess", "status", "success", "reading")
 
 
 def write_states_csv(sols, path: Path) -> Path:
-    """One row per state of ``solve --all``: its number, class, regime, start, then the scalars of
-    the state itself (flowing or not; ``height_0.01`` etc.)."""
+    """One row per state of ``solve --all``: its number, class, regime, start, the reading (its
+    label, as summary.json's ``reading``), then the scalars of the state itself (flowing or not;
+    ``height_0.01`` etc.)."""
     rows = []
     for k, s in enumerate(sols, 1):
         st = s.state.summary() if s.state is not None else {}
         rows.append({"state": k, "class": s.verdict, "regime": st.get("regime", ""), "guess": s.guess,
-                     "status": s.status, "success": s.success, **_flat({k_: v for k_, v in st.items()
-                                                                        if k_ != "regime"})})
+                     "status": s.status, "success": s.success, "reading": s.scene.model.label,
+                     **_flat({k_: v for k_, v in st.items() if k_ not in ("regime", "reading")})})
     return _write_rows(rows, STATES_LEAD, path)
 
 
@@ -103,12 +109,12 @@ def _write_rows(rows, lead, path: Path) -> Path:
     cols = list(lead)
     for r in rows:
         cols += [k for k in r if k not in cols]
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
         for r in rows:
             w.writerow({k: _cell(r.get(k)) for k in cols})
-    return path
+    return p
 
 
 def _flat(summary: dict) -> dict:
@@ -129,11 +135,11 @@ def _cell(v):
     return "" if v is None else v
 
 
-def sweep_row(param: str, value, sol, reached: str = "") -> dict:
+def sweep_row(param: str, value, sol, reached: str = "", folder: str = "") -> dict:
     """One row of ``sweep.csv``: ``param, value``, the summary scalars (with ``reading`` and
-    ``admissibility``), and ``reached``."""
+    ``admissibility``), ``reached`` and ``folder``, the value's folder (:func:`value_folder`)."""
     summary = {k: v for k, v in sol.summary().items() if k != "census"}
-    return {"param": param, "value": float(value), **_flat(summary), "reached": reached}
+    return {"param": param, "value": float(value), **_flat(summary), "reached": reached, "folder": folder}
 
 
 def write_sweep_rows(rows, path: Path) -> Path:
@@ -142,19 +148,20 @@ def write_sweep_rows(rows, path: Path) -> Path:
 
 
 def write_sweep_csv(param: str, values, sols, path: Path, how=None) -> Path:
-    """One row per value (:func:`sweep_row`)."""
-    return write_sweep_rows([sweep_row(param, v, s, how[i] if how else "")
+    """One row per value (:func:`sweep_row`), each naming its folder (:func:`value_folder`)."""
+    texts = value_texts(values)
+    return write_sweep_rows([sweep_row(param, v, s, how[i] if how else "", value_folder(param, texts[i]))
                              for i, (v, s) in enumerate(zip(values, sols))], path)
 
 
 def write_branch_csv(branch, path: Path) -> Path:
     """One row per branch point: the parameter, the state's scalars, H, mean nu, fold flag, class."""
-    with open(path, "w", newline="") as fh:
+    with runlog.creating(path) as p, open(p, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(branch.header)
         for row in branch.table():
             w.writerow([v if isinstance(v, str) else ("" if not math.isfinite(v) else f"{v:.12g}") for v in row])
-    return path
+    return p
 
 
 def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", start=None) -> Path:
@@ -165,8 +172,7 @@ def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", st
     if start is not None:
         rec["start"] = {"value": float(getattr(start.scene, branch.param)), "class": start.verdict,
                         "regime": start.state.regime if start.state is not None else None, "guess": start.guess}
-    path.write_text(json.dumps(rec, indent=2, default=jsonable) + "\n")
-    return path
+    return runlog.write_text(path, json.dumps(rec, indent=2, default=jsonable) + "\n")
 
 
 def jsonable(v):
@@ -184,13 +190,12 @@ def write_crosscheck(res: dict, out_dir, title="") -> list[Path]:
     from .plots import plot_crosscheck
     d = Path(out_dir)
     d.mkdir(parents=True, exist_ok=True)
-    paths = [d / "crosscheck.json"]
-    paths[0].write_text(json.dumps({k: v for k, v in res.items() if not k.startswith("_")}, indent=2,
-                                   default=jsonable) + "\n")
+    paths = [runlog.write_text(d / "crosscheck.json", json.dumps(
+        {k: v for k, v in res.items() if not k.startswith("_")}, indent=2, default=jsonable) + "\n")]
     paper, sol = res["_paper"], res["_collocation"]
     png = d / "crosscheck.png"
     if paper.success and sol.success:
         paths.append(plot_crosscheck(paper, sol, png, title=title))
-    elif png.exists():
+    elif png.exists() and runlog.active() is None:     # as in write_solution
         png.unlink()
     return paths

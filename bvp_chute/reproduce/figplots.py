@@ -23,6 +23,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..io import runlog
 from .cases import curve_label
 
 #: line style per class
@@ -127,8 +128,7 @@ def plot_figure(spec, results: dict, path: Path) -> Path:
     fig.tight_layout(rect=(0, bottom, 1, 0.96))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100, bbox_inches="tight")
-    return path
+    return runlog.save_figure(fig, path, dpi=100, bbox_inches="tight")
 
 
 def plot_existence(scan: dict, path: Path) -> Path:
@@ -187,8 +187,7 @@ def plot_existence(scan: dict, path: Path) -> Path:
     fig.tight_layout(rect=(0, 0.07, 1, 0.96))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    return path
+    return runlog.save_figure(fig, path, dpi=100)
 
 
 __all__ = ["plot_existence", "plot_figure"]

@@ -270,6 +270,26 @@ def _stop_residual(td: TopDown, fl, k, s_k):
     return r
 
 
+def _residual_along(td: TopDown, fl, col, s_values):
+    """r at depths ``s_values`` on trajectory ``col`` of ``fl``, by re-stepping; beyond the trajectory's
+    end, +-inf if it blew up (with its residual's sign there), NaN otherwise."""
+    s_values = np.asarray(s_values, dtype=float)
+    out = np.full(s_values.size, np.nan)
+    reach = s_values <= fl.end[col]
+    if reach.any():
+        y = restep(td, fl, np.full(int(reach.sum()), col), s_values[reach])
+        with np.errstate(all="ignore"):
+            out[reach] = td.residual(s_values[reach], y[0], y[1])[0]
+    if (~reach).any():
+        k = fl.count[col] - 1
+        last, s_last = fl.y[k, :, col], fl.s[k, col]
+        if math.exp(s_last) * abs(last[1]) > Q_BLOWUP:
+            with np.errstate(all="ignore"):
+                r_last = float(td.residual(s_last, last[0], last[1])[0])
+            out[~reach] = math.copysign(math.inf, r_last)
+    return out
+
+
 def _residual_at(td: TopDown, w, s_m, rtol, s_start=None):
     """r(s_m; w) for the trajectories of ``w`` (see :func:`_stop_residual`)."""
     fl = fly(td, w, s_m, stops=[s_m], rtol=rtol, quadratures=False, s_start=s_start)
@@ -992,6 +1012,11 @@ class _Family:
     def size(self):
         return self.lw.size
 
+    def end(self, j) -> float:
+        """Where trajectory ``j`` ended: the bottom of the window, or above it if it blew up."""
+        f_idx, col = self.owner[j]
+        return float(self.flights[f_idx].end[col])
+
     def counts(self):
         return np.array([z.size for z in self.per])
 
@@ -1004,12 +1029,7 @@ def _range_family(td, lo, hi, opt, nus=SURFACE_NUS):
     fam.add(np.log(_grid(min(opt.w_lo, RANGE_W_LO), opt.w_hi, opt.per_decade)), limits=True)
     s_grid = np.linspace(s_lo, s_hi, 65)
     fl_l, (c_hot, c_cold) = fam.limits
-    r_hot, r_cold = np.full(s_grid.size, np.nan), np.full(s_grid.size, np.nan)
-    for col, out in ((c_hot, r_hot), (c_cold, r_cold)):
-        ok = s_grid <= fl_l.end[col]
-        y = restep(td, fl_l, np.full(int(ok.sum()), col), s_grid[ok])
-        with np.errstate(all="ignore"):
-            out[ok] = td.residual(s_grid[ok], y[0], y[1])[0]
+    r_hot, r_cold = _residual_along(td, fl_l, c_hot, s_grid), _residual_along(td, fl_l, c_cold, s_grid)
     # extend the range while an end is not in its limit away from the limit's asymptotes
     for _ in range(8):
         ends = _range_ends(td, fam, s_grid, r_hot, r_cold)
@@ -1028,6 +1048,31 @@ def _range_family(td, lo, hi, opt, nus=SURFACE_NUS):
     gaps = np.nonzero((counts[:-1] != counts[1:]) & (np.diff(fam.lw) > opt.resolution))[0]
     if gaps.size:
         fam.add(np.concatenate([np.linspace(fam.lw[i], fam.lw[i + 1], REFINE_POINTS + 2)[1:-1] for i in gaps]))
+    # a curve that ends inside the window and inside the range of w_top leaves through the edge of a
+    # blow-up (its trajectories' zeros run to the bottom of the window as w_top nears the edge, where
+    # the neighbours blow up above it): look closer between its last trajectory and the next, until it
+    # reaches the window's edge or the interval is below the resolution
+    margin = 1e-6 * max(1.0, abs(s_hi))
+    for _ in range(EDGE_LEVELS):
+        curves = _link(fam.lw, fam.per)
+        look = set()
+        for path in curves:
+            for end, inner in ((path[0], path[1] if len(path) > 1 else None), (path[-1], path[-2] if len(path) > 1
+                                                                                 else None)):
+                j, i = end
+                z = fam.per[j][i]
+                if not (s_lo + margin < z < s_hi - margin) or j in (0, fam.size - 1):
+                    continue
+                # only where the neighbour ended (blew up) above the zero's depth: the edge of a blow-up
+                sides = [k for k in (j - 1, j + 1) if (inner is None or k != inner[0])
+                         and fam.end(k) < z]
+                for k in sides:
+                    lo_, hi_ = sorted((j, k))
+                    if fam.lw[hi_] - fam.lw[lo_] > opt.resolution:
+                        look.add((lo_, hi_))
+        if not look:
+            break
+        fam.add(np.concatenate([np.linspace(fam.lw[a], fam.lw[b], REFINE_POINTS + 2)[1:-1] for a, b in sorted(look)]))
     # densify where a curve's consecutive points lie far apart in holdup (a branch nearly level in
     # w_top): trajectories at the midpoints, one batch
     curves = _link(fam.lw, fam.per)
@@ -1276,16 +1321,11 @@ def _range_ends(td, fam, s_grid, r_hot, r_cold):
     out = []
     for side, j, r_lim in (("hot", fam.size - 1, r_hot), ("cold", 0, r_cold)):
         f_idx, col = fam.owner[j]
-        fl_ = fam.flights[f_idx]
-        reach = s_grid <= fl_.end[col]
-        r_end = np.full(s_grid.size, np.nan)
-        if reach.any():
-            with np.errstate(all="ignore"):
-                y = restep(td, fl_, np.full(int(reach.sum()), col), s_grid[reach])
-                r_end[reach] = td.residual(s_grid[reach], y[0], y[1])[0]
+        r_end = _residual_along(td, fam.flights[f_idx], col, s_grid)
         with np.errstate(all="ignore"):
-            ok = np.isfinite(r_lim) & (np.sign(r_end) == np.sign(r_lim)) & \
-                ((np.abs(r_end - r_lim) < 0.5 * np.abs(r_lim)) |
+            both_blown = np.isinf(r_end) & np.isinf(r_lim)
+            ok = ~np.isnan(r_lim) & (np.sign(r_end) == np.sign(r_lim)) & \
+                (both_blown | (np.abs(r_end - r_lim) < 0.5 * np.abs(r_lim)) |
                  ((np.abs(r_lim) > np.abs(r_end)) & (np.abs(r_lim) > 1e30)))
         ch = np.nonzero(np.sign(r_lim[:-1]) * np.sign(r_lim[1:]) < 0)[0]
         asym_s = [0.5 * (s_grid[i] + s_grid[i + 1]) for i in ch]
