@@ -276,3 +276,15 @@ def test_a_state_whose_trajectory_only_just_reaches_the_wall_is_found():
     plugs = [st for st in c.states if st.verdict == "plug"]
     assert len(plugs) == 1 and plugs[0].slip_velocity == pytest.approx(5.974468858, rel=1e-7)
     assert all(e.certified for e in c.ends) and "blow up" in c.ends[0].note
+
+
+@pytest.mark.slow
+def test_a_height_state_by_the_edge_of_a_blow_up_is_found():
+    """Figure 3's walls at s_hat = 0.2, printed, H(1e-2) = 16 (17 s; validation/census_vs_starts.py runs
+    it with every other set): the flowing state the multi-start search reaches (holdup 8.14369, slip
+    0.745977) lies on a curve that leaves the holdup window through the edge of a blow-up, steep in
+    w_top; the range census follows the curve there and the height census finds the state."""
+    c = census(_scene("fig3_s0.2", "printed"), options=FAST)
+    flows = [st for st in c.states if st.verdict == "flowing"]
+    assert len(flows) == 1 and flows[0].slip_velocity == pytest.approx(0.7459770678, rel=1e-6)
+    assert flows[0].holdup == pytest.approx(8.143689042, rel=1e-6)

@@ -39,10 +39,16 @@ from .problem import Problem
 PHI_CLIP = 230.0
 #: nu at the start of every trajectory: the free-surface series holds there to about this
 START_NU = 1e-12
+#: ... and a trajectory starts at least this far (in s = ln N) above the deepest point asked for
+START_LEAD = 40.0
 #: a trajectory whose |Q| = |K|/(N w) exceeds this (physical values are O(1): Q tends to a constant
 #: even in a runaway-heated layer) is blowing up: the flux diverges at a finite depth.  It ends there,
 #: and the census keeps the sign of its residual below.
 Q_BLOWUP = 100.0
+#: no step is longer than this in s = ln N (N changes by e per unit): where phi has left the step
+#: control (the dilute limit) the error estimate of Qh alone could be fooled by a step across a
+#: blow-up of the flux
+MAX_STEP = 1.0
 #: a trajectory whose step falls below this (times max(1, |s|)) ends there (``Flights.end``)
 MIN_STEP = 1e-9
 #: below this nu a trajectory is in the dilute limit (module docstring)
@@ -218,7 +224,7 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
         Whether zeta, U, V take part in the step control (they do not feed back: without them the
         core (phi, Q), and so the residual, is as accurate and the steps are longer).
     s_start : array_like, optional
-        Where to start (default :meth:`TopDown.start_s`).
+        Where to start (default :meth:`TopDown.start_s`, at least ``START_LEAD`` above ``s_end``).
     max_steps : int
         Accepted plus rejected steps of any one trajectory at most (a guard, not a tolerance).
 
@@ -228,8 +234,12 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
     """
     w_top = np.atleast_1d(np.asarray(w_top, dtype=float))
     m = w_top.size
-    s0 = td.start_s(w_top) if s_start is None else np.broadcast_to(np.asarray(s_start, float), (m,)).copy()
-    s0 = np.minimum(s0, s_end)
+    if s_start is None:
+        # where nu = START_NU, but at least START_LEAD above the end: a hot trajectory, dilute at every
+        # depth asked for, still starts above them all
+        s0 = np.minimum(td.start_s(w_top), s_end - START_LEAD)
+    else:
+        s0 = np.minimum(np.broadcast_to(np.asarray(s_start, float), (m,)).copy(), s_end)
     stops = np.asarray(sorted(float(v) for v in stops if v <= s_end), dtype=float)
     marks = np.append(stops, s_end)          # where a step must land: each stop, then the end
     n = N_STATES + (2 if sensitivity else 0)
@@ -264,7 +274,7 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
         idx = np.nonzero(active)[0]
         si, yi, fi = s[idx], y[:, idx], f[:, idx]
         target = np.minimum(marks[nxt[idx]], s_end)
-        hi = np.minimum(h[idx], target - si)
+        hi = np.minimum(np.minimum(h[idx], MAX_STEP), target - si)
         land = hi >= target - si
         with np.errstate(all="ignore"):
             ynew, K = _step(rhs, si, yi, fi, hi)
