@@ -73,6 +73,16 @@ COMMANDS = {
     ("README.md", "chute solve fig9 --all --out all"):
         slow("the multiplicity search (several seconds); test_plots.py::test_solve_all_writes_states_csv_and_a_"
              "combined_figure runs it in process"),
+    ("README.md", "chute census fig9 --holdup 0.1:20 --out census"):
+        slow("the census of a whole scene (several seconds); test_census_cli.py runs chute census fig9 in process"),
+    ("README.md", "chute census fig9 --out census"):
+        slow("the census at a holdup and the range drawn; test_census_cli.py runs it in process"),
+    ("README.md", "chute census fig9 --holdup 0.1:20 --out census20"):
+        slow("as chute census fig9 --holdup 0.1:20 above; test_census.py checks its folds and ends"),
+    ("README.md", "chute census fig11_alpha18 --reading printed --holdup 8 --out c11"):
+        slow("test_census.py::test_the_states_a_multistart_search_found_at_figure_11"),
+    ("README.md", "chute census fig11_alpha17 --reading printed --height 20 --out c17"):
+        slow("a height census; test_solver.py::test_height_target_end_to_end runs it through solve"),
     ("README.md", "chute plot out"): fast(),
     ("README.md", "chute plot out sweep --out both.png"): fast(),
     ("README.md", "chute scenes"): fast(),
@@ -88,9 +98,9 @@ COMMANDS = {
     ("README.md", "chute extremes --out ext"):
         slow("the robustness grid, about 5 min; test_cli_runs.py runs its start (Ctrl-C)"),
     ("README.md", 'chute solve fig14_mu0.2 --out out14; echo "exit $?"'):
-        slow("a failing height target (several seconds); test_cli.py::test_no_flow_exits_1_and_still_writes_the_"
-             "summary and ::test_a_long_failure_message_is_wrapped_on_the_terminal_and_whole_in_the_summary",
-             output="stable"),
+        slow("the census of a height without a state (a few seconds); test_cli.py::test_no_flow_exits_1_and_still_"
+             "writes_the_summary and ::test_a_long_failure_message_is_wrapped_on_the_terminal_and_whole_in_the_"
+             "summary; no clock enters the census, so its output is compared line for line", output="exact"),
     ("README.md", "python validation/benchmark_solver.py"): slow("solve times; tests/test_solver.py solves the cases"),
     ("README.md", "python validation/convergence_collocation.py"):
         slow("truncation and tolerance studies; test_solver.py checks truncation and tolerance"),
