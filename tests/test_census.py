@@ -163,7 +163,10 @@ def test_census_and_collocation_agree_and_classes_match():
     for st in c.states:
         assert st.flag == "" and st.agreement <= AGREE_RTOL
         assert st.solution.verdict == st.verdict == "flowing"
-        assert st.solution.state.height[1e-2] == pytest.approx(st.height[1e-2], rel=1e-8)
+        for nu_s in (1e-2, 1e-3, 1e-4):              # every surface nu, not only the headline one
+            assert st.solution.state.height[nu_s] == pytest.approx(st.height[nu_s], rel=1e-8), nu_s
+            assert st.solution.state.mean_nu[nu_s] == pytest.approx(st.mean_nu[nu_s], rel=1e-8), nu_s
+        assert st.solution.state.flow_rate == pytest.approx(st.flow_rate, rel=1e-8)
 
 
 def test_the_states_a_multistart_search_found_at_figure_11():

@@ -45,7 +45,7 @@ from .admissibility import JAM_GAP, PLUG_HOLDUP_SHARE, PLUG_VELOCITY_SHARE, jamm
 from .attempt import FROZEN_W, run, to_solution
 from .options import SolverOptions
 from .problem import Problem
-from .solution import DENSE_NU, SURFACE_NUS, ByNu, Solution
+from .solution import DENSE_NU, SURFACE_NUS, ByNu, FlowScalars, Solution
 from .topdown import Q_BLOWUP, TopDown, fly, restep
 
 #: Census and collocation must agree to this (relative) in slip, surface velocity and H(1e-2).
@@ -104,24 +104,17 @@ class CensusOptions:
 
 
 @dataclass(frozen=True)
-class CensusState:
-    """One steady state the census found, with its numbers from the census's own trajectory.
+class CensusState(FlowScalars):
+    """One steady state the census found: the numbers of :class:`FlowScalars`, from the census's own
+    trajectory (the holdup m = N_w/cos(alpha)), and what the census adds.
 
     Attributes
     ----------
-    holdup : float
-        m = N_w/cos(alpha), in d.
     w_top : float
         The trajectory's label: w at the free surface (w N^-beta with the concentration-gradient flux).
-    slip_velocity, surface_velocity, flow_rate, wall_nu, wall_w, max_nu : float
-        As in :class:`~bvp_chute.solve.solution.StateScalars` (u in (dg)^1/2).
-    height, mean_nu : ByNu
-        H(nu_s) and the mean nu over [0, H(nu_s)], keyed by SURFACE_NUS.
     verdict : str
         One of CLASSES, from the census profile.
     reasons : tuple of str
-    regime : str
-        "dense" (max nu >= 0.3) or "dilute".
     residual_slope : float
         d r/d ln w_top at the state (0 at a fold in holdup).
     solution : Solution or None
@@ -133,19 +126,9 @@ class CensusState:
         Empty, or why the state is not confirmed (no polish, the polish failed, or disagreed).
     """
 
-    holdup: float
     w_top: float
-    slip_velocity: float
-    surface_velocity: float
-    flow_rate: float
-    wall_nu: float
-    wall_w: float
-    max_nu: float
-    height: ByNu
-    mean_nu: ByNu
     verdict: str
     reasons: tuple
-    regime: str
     residual_slope: float = math.nan
     solution: Solution | None = field(default=None, repr=False, compare=False)
     agreement: float = math.nan
@@ -496,8 +479,8 @@ def _solve_in_s(td, fl, cols, a, b, fn, iters=40):
         a, ga = np.where(left, x, a), np.where(left, gx, ga)
         b = np.where(left, b, x)
         with np.errstate(all="ignore"):
-            new = x - gx / dg
-        bad = ~np.isfinite(new) | (new <= a) | (new >= b)
+            new = np.where(gx == 0, x, x - gx / dg)          # an exact zero is kept, not bisected away
+        bad = ~np.isfinite(new) | (new < a) | (new > b)
         new = np.where(bad, 0.5 * (a + b), new)
         conv = (np.abs(new - x) <= 1e-14 * np.maximum(1.0, np.abs(x))) | (gx == 0) | (b - a < 1e-14)
         x = np.where(done, x, new)

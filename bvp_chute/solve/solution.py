@@ -103,18 +103,16 @@ class Profiles:
 
 
 @dataclass(frozen=True)
-class StateScalars:
-    """The scalars of one converged steady state, whether or not it is accepted as a flow.
-
-    A :class:`Solution` exposes them as attributes only when it is a success (a flowing
-    state); otherwise its attributes are NaN and these numbers are its ``candidate``.
+class FlowScalars:
+    """The numbers of one steady state that every way of finding it gives: collocation
+    (:class:`StateScalars`) and the census (:class:`bvp_chute.solve.census.CensusState`).
 
     Attributes
     ----------
     holdup : float
         m = int nu d(eta), in d.
     slip_velocity, surface_velocity : float
-        u at the wall (49) and at the top of the computed layer, in (dg)^1/2.
+        u at the wall (49) and at the top of the layer, in (dg)^1/2.
     flow_rate : float
         int nu u d(eta) (the tail above the domain included), in d (dg)^1/2.
     wall_nu, wall_w, max_nu : float
@@ -122,14 +120,6 @@ class StateScalars:
         H(nu_s) in d, and the mean (1/H) int_0^H nu d(eta), keyed by nu_s in SURFACE_NUS.
     regime : str
         "dense" (max nu >= 0.3) or "dilute"; which of several steady states this is.
-    max_rms_residual : float
-        Largest relative RMS collocation residual reported by solve_bvp.
-    mass_balance_error, momentum_balance_error, energy_balance_error : float
-        Relative errors of int nu d(eta) = holdup, S/N = tan(alpha) (S from (31) and the
-        u profile, N from the nu profile), and wall supply S u_w minus wall dissipation D
-        = int (eps - S du/deta) d(eta) + K_top.
-    wall_supply, wall_dissipation : float
-        S_w u_w and D = (3/2) C_w N_w w_w, in rho_0 (dg)^3/2.
     """
 
     holdup: float
@@ -142,16 +132,38 @@ class StateScalars:
     height: dict
     mean_nu: dict
     regime: str
+
+    def __post_init__(self):
+        for name in ("height", "mean_nu"):
+            object.__setattr__(self, name, ByNu(getattr(self, name)))
+
+
+@dataclass(frozen=True)
+class StateScalars(FlowScalars):
+    """The scalars of one converged steady state, whether or not it is accepted as a flow: those of
+    :class:`FlowScalars` and the collocation's own checks.
+
+    A :class:`Solution` exposes them as attributes only when it is a success (a flowing
+    state); otherwise its attributes are NaN and these numbers are its ``candidate``.
+
+    Attributes
+    ----------
+    max_rms_residual : float
+        Largest relative RMS collocation residual reported by solve_bvp.
+    mass_balance_error, momentum_balance_error, energy_balance_error : float
+        Relative errors of int nu d(eta) = holdup, S/N = tan(alpha) (S from (31) and the
+        u profile, N from the nu profile), and wall supply S u_w minus wall dissipation D
+        = int (eps - S du/deta) d(eta) + K_top.
+    wall_supply, wall_dissipation : float
+        S_w u_w and D = (3/2) C_w N_w w_w, in rho_0 (dg)^3/2.
+    """
+
     max_rms_residual: float
     mass_balance_error: float
     momentum_balance_error: float
     energy_balance_error: float
     wall_supply: float
     wall_dissipation: float
-
-    def __post_init__(self):
-        for name in ("height", "mean_nu"):
-            object.__setattr__(self, name, ByNu(getattr(self, name)))
 
     def summary(self) -> dict:
         """JSON-ready: non-finite numbers as None, dicts keyed by ``f"{nu_s:g}"``."""
