@@ -6,9 +6,9 @@ d_hat = 1, s_hat = 0, 0.2, 0.4) and each reading:
 
 * the bound (:func:`bvp_chute.solve.existence_bound`) at every ``BOUND_ALPHAS`` (1 deg steps,
   5-60 deg): its case and, where only the wall supplies energy, the minimum holdup m_min;
-* the solver: the multiplicity search (24 starts) at holdup ``SCAN_HOLDUP`` = 8 (mean nu
-  0.5 at the caption's H/d = 16) at every ``SOLVER_ALPHAS`` (5 deg steps): the best class
-  found (flowing > plug > nonphysical > nothing).
+* the solver: the census (every steady state, polished by collocation) at holdup ``SCAN_HOLDUP``
+  = 8 (mean nu 0.5 at the caption's H/d = 16) at every ``SOLVER_ALPHAS`` (5 deg steps): the best
+  class there (flowing > plug > nonphysical > nothing).
 
 Consistency is checked both ways: a flowing state at an alpha the bound excludes at that
 holdup is a contradiction (it would mean the bound or the solver is wrong), and is

@@ -121,10 +121,14 @@ def plot_figure(spec, results: dict, path: Path) -> Path:
         for ax in axes.ravel():
             ax.set_visible(False)
     fig.suptitle(f"Figure {spec.number}: {spec.caption}", fontsize=9, wrap=True)
+    bottom = 0.0
     if none_lines:
-        fig.text(0.01, 0.005, "No state: " + " | ".join(none_lines), fontsize=7, color="0.3", wrap=True,
-                 va="bottom")
-    bottom = min(0.4, 0.035 * (1 + len(none_lines)) * 3.0 / nrow) if none_lines else 0.0
+        note = "No state: " + " | ".join(none_lines)
+        fig.text(0.01, 0.005, note, fontsize=7, color="0.3", wrap=True, va="bottom")
+        # the note's height: about 0.06 in a character at 7 pt, 0.12 in a line
+        width, height = fig.get_size_inches()
+        lines = math.ceil(len(note) * 0.06 / (0.98 * width))
+        bottom = min(0.5, (0.12 * lines + 0.15) / height)
     fig.tight_layout(rect=(0, bottom, 1, 0.96))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -178,12 +182,12 @@ def plot_existence(scan: dict, path: Path) -> Path:
                Patch(facecolor="white", edgecolor="0.6", label="no bound (P/eps crosses 1)"),
                Patch(color=colours["wall_sink"], label="needs an absorbing wall state"),
                Line2D([], [], color="C2", label="m_min"),
-               Line2D([], [], marker="o", color="C0", ls="none", label="solver: flowing"),
-               Line2D([], [], marker="s", color="0.5", ls="none", label="solver: plug/nonphysical"),
+               Line2D([], [], marker="o", color="C0", ls="none", label="census: flowing"),
+               Line2D([], [], marker="s", color="0.5", ls="none", label="census: plug/nonphysical"),
                Line2D([], [], marker="x", color="k", ls="none", label="census: no steady state")]
     fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle("Where steady flow can exist: figure 3's walls (mu = 0.41, r = 0.84, d_hat = 1), "
-                 f"energy bound and solver (multiplicity search at holdup {m_scan:g})", fontsize=9)
+                 f"energy bound and solver (the census at holdup {m_scan:g})", fontsize=9)
     fig.tight_layout(rect=(0, 0.07, 1, 0.96))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

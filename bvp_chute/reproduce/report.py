@@ -194,7 +194,7 @@ def existence_section(scan: dict, png: str) -> list:
 
 def closure_section(cases: dict) -> list:
     lines = [f"Each flowing state re-solved at its holdup with the other radial distributions (warm start, else the "
-             f"multiplicity search, nearest H); closure-sensitive when H(1e-2) or slip moves by more than "
+             f"census, nearest H); closure-sensitive when H(1e-2) or slip moves by more than "
              f"{CLOSURE_SENSITIVE:.0%} or no flowing state is reached.", "",
              "| case | reading | state (H(1e-2)) | " + " | ".join(f"{c}: dH, dslip" for c in OTHER_CLOSURES)
              + " | verdict |", "|---|---|---|" + "---|" * len(OTHER_CLOSURES) + "---|"]
@@ -290,8 +290,10 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
              "printed, less the impossible ones) and `paper_fit` (a calibration to figure 10's stated pair); see "
              "`bvp_chute.model.READINGS` and `docs/derivation.md` §7.",
              "- Every converged state is classified `flowing`, `plug` or `nonphysical` "
-             "(`bvp_chute.solve.admissibility`); only flowing states are flows. \"Nothing converged\" is what the "
-             "search found, not a proof; where the energy bound proves non-existence the report says so.",
+             "(`bvp_chute.solve.admissibility`); only flowing states are flows. The states are the census's "
+             "(`bvp_chute.solve.census`: every zero of the wall residual, found by shooting from the free surface, "
+             "each polished by collocation), so \"no steady state\" is what the census showed, with its certificate; "
+             "where the energy bound proves non-existence too, the report says so.",
              "- The amount of material: where the paper states the mean nu (figures 4, 5, 9, 10) the holdup is "
              "mean nu x H/d, and the model's H is the output: each (H/d, mean nu) pair is one datum, since mean nu "
              "= holdup/H by construction. Elsewhere the caption's H/d is the target, measured where nu falls to "

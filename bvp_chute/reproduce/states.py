@@ -54,7 +54,7 @@ from .metrics import shape_metrics
 
 PRESETS = ("derived", "printed", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
-CACHE_VERSION = 6
+CACHE_VERSION = 7
 #: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
 #: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
 OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)

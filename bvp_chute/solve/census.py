@@ -7,18 +7,21 @@ conditions (49), (50) at N = m cos(alpha): a zero of the wall residual r(s; w_to
 s = ln(m cos alpha).  So
 
 * **at one holdup** (:func:`census` with ``holdup=m``): r(s_m; w) on a log grid of w_top, every
-  sign change a state, refined by Newton in ln w_top with the sensitivity d r/d ln w_top of the
-  variational equations; between grid values where r turns without changing sign (a near-tangent
-  pair) the grid is refined until the pair shows or the minimum is clearly away from zero;
+  sign change a state.  Between grid values where r turns without changing sign (a near-tangent
+  pair) the grid is refined until the pair shows or the minimum is clearly away from zero; where a
+  trajectory that reaches the wall neighbours one that blew up above it, the edge is refined too.
+  Each zero is then refined by CLUSTER Chebyshev points in ln w_top at the tight tolerance
+  (:func:`_refine`), its numbers interpolated to it;
 * **over a range of holdups** (``holdup=(lo, hi)``): along every trajectory the zeros of r in s
-  are the states it carries; the zero curves in the (holdup, w_top) plane join them, folds in
-  holdup are where a curve turns back in s, and the grid is refined in w_top wherever the number
-  of zeros changes between neighbours;
+  are the states it carries (a near-tangent pair inside one step included); the zero curves in the
+  (holdup, w_top) plane join them, folds in holdup are where a curve turns back in s, and the grid
+  is refined in w_top wherever the number of zeros changes between neighbours or a curve leaves
+  through the edge of a blow-up;
 * **at a height** (``height=H``): the range census first, then the states with H(surface_nu) = H
   along each curve.
 
 The range of w_top is not fixed: it is extended until the asymptotics of both ends say that no
-zero can follow (:func:`_ends`).  As w_top -> infinity the column is dilute everywhere and r tends
+zero can follow (:func:`_end_certified`, :func:`_range_ends`).  As w_top -> infinity the column is dilute everywhere and r tends
 to the dilute-limit residual r_inf(s), a function of s alone; as w_top -> 0 it is packed to the
 gap and r tends to the packed-limit residual r_0(s).  Beyond the grid's ends a zero is possible
 only where the limit residual is within the observed distance |r - r_limit| of zero; at every
@@ -334,7 +337,7 @@ def _cheb_fit(x, y, a, b, deg):
     return np.polynomial.chebyshev.Chebyshev.fit(t, y, deg, domain=[-1, 1])
 
 
-def _refine(td, s_m, brackets, opt):
+def _refine(td, s_m, brackets, opt, nus=SURFACE_NUS):
     """The zeros of r(s_m; ln w) in ``brackets`` [(a, b)], each with its state's numbers.
 
     Each pass integrates CLUSTER Chebyshev-Lobatto points of every open bracket at ``opt.rtol``
@@ -377,12 +380,12 @@ def _refine(td, s_m, brackets, opt):
                 root_low = _poly_root(low, a, b, lo_, hi_)
                 if root is None or root_low is None or abs(root - root_low) > 1e-11 * max(1.0, abs(root)):
                     if _pass == REFINE_PASSES - 1 or hi_ - lo_ < 1e-13:
-                        out.append(_member_state(td, fl, cols, x, r, a, b, s_m, root if root is not None
+                        out.append(_member_state(td, fl, cols, x, r, a, b, s_m, nus, root if root is not None
                                                  else 0.5 * (lo_ + hi_), converged=False))
                     else:
                         nxt.append((lo_, hi_))
                     continue
-                out.append(_member_state(td, fl, cols, x, r, a, b, s_m, root, converged=True))
+                out.append(_member_state(td, fl, cols, x, r, a, b, s_m, nus, root, converged=True))
         todo = nxt
     return out
 
@@ -396,11 +399,11 @@ def _poly_root(fit, a, b, lo, hi):
     return float(x[0]) if x.size == 1 else None
 
 
-def _member_state(td, fl, cols, x, r, a, b, s_m, root, converged):
+def _member_state(td, fl, cols, x, r, a, b, s_m, nus, root, converged):
     """The state at the zero ``root``: its numbers interpolated over the bracket's members, class and
     profile from the member nearest to it (:func:`_interpolated_state`); the interpolation's error
     estimate (against the interpolant two degrees lower) and the residual's slope there."""
-    members = _numbers(td, fl, cols, np.full(cols.size, s_m), np.exp(x))
+    members = _numbers(td, fl, cols, np.full(cols.size, s_m), np.exp(x), nus)
     st = _interpolated_state(members, x, a, b, root, CLUSTER - 1)
     t = (2 * root - (a + b)) / (b - a)
     err = 0.0
@@ -1156,16 +1159,73 @@ def _census_height(scene, H, nu_s, opt, solver):
                 st = _interpolated_state(members, xx, a, b, root, deg)
                 st["holdup"] = math.exp(s_star) / td.cos_a
                 conv = root_low is not None and abs(root - root_low) <= 1e-9 * max(1.0, abs(root))
+                if not conv:
+                    # the interpolant along the curve is not consistent (a steep or turning stretch):
+                    # the secant in the holdup, each step a census of the zero near this w_top
+                    better = _height_by_secant(td, H, nu_s, st["holdup"], st["w_top"], opt, nus)
+                    if better is not None:
+                        found.append(better)
+                    continue
                 near = int(np.argmin(np.abs(xx - root)))
                 col = int(cols[ok][good][near])
                 found.append((root, st, math.nan, 0.0, fl, col, conv))
-    states = _finish(scene, found, td, opt, solver)
+    # two crossings refined to the same state (a secant from a poor estimate) count once
+    unique = []
+    for f in found:
+        if not any(abs(f[1]["holdup"] - g[1]["holdup"]) <= 1e-7 * g[1]["holdup"] and
+                   abs(f[1]["slip_velocity"] - g[1]["slip_velocity"]) <= 1e-7 * abs(g[1]["slip_velocity"])
+                   for g in unique):
+            unique.append(f)
+    states = _finish(scene, unique, td, opt, solver)
     curve = _curve_table(by_key, curves)
     cert = (f"{len(states)} state(s) with H({nu_s:g}) = {H:g} on the zero curves for holdups {lo:.3g}-{hi:.3g} "
             f"({fam.size + 2} trajectories); " + "; ".join(e.note for e in ends))
     return Census(scene=scene, holdups=(lo, hi), height=H, surface_nu=nu_s, states=states, curve=curve, folds=(),
                   ends=ends, w_range=(float(math.exp(fam.lw[0])), float(math.exp(fam.lw[-1]))),
                   trajectories=fam.size + 2 + CLUSTER * len(cands), certificate=cert, resolution=opt.resolution)
+
+
+#: secant steps in the holdup at most, for a height state whose curve interpolant was not consistent
+HEIGHT_SECANT_STEPS = 8
+
+
+def _local_state(td, m, w0, opt, nus, half=0.3):
+    """The zero of r at holdup ``m`` nearest to ln w0 within +-``half`` in ln w_top, refined
+    (:func:`_refine`); None if there is none."""
+    s_m = math.log(m * td.cos_a)
+    lw = np.linspace(math.log(w0) - half, math.log(w0) + half, 17)
+    r, _ = _residual_at(td, np.exp(lw), s_m, opt.rtol_scan)
+    idx, exact, _ = _brackets(lw, r)
+    brackets = [(lw[i], lw[i + 1]) for i in idx] + [(lw[i] - 1e-6, lw[i] + 1e-6) for i in exact]
+    if not brackets:
+        return None
+    a, b = min(brackets, key=lambda ab: abs(0.5 * (ab[0] + ab[1]) - math.log(w0)))
+    found = _refine(td, s_m, [(a, b)], opt, nus)
+    return found[0] if found else None
+
+
+def _height_by_secant(td, H, nu_s, m0, w0, opt, nus):
+    """The state with H(nu_s) = H on the curve through (m0, w0), by the secant in ln m, each step the
+    zero nearest to the last w_top at that holdup; None if the zero is lost or it does not converge."""
+    pts = []
+    m, w = m0, w0
+    for _ in range(HEIGHT_SECANT_STEPS):
+        got = _local_state(td, m, w, opt, nus)
+        if got is None or not math.isfinite(got[1]["height"][nu_s]):
+            return None
+        Hm = got[1]["height"][nu_s]
+        pts.append((math.log(m), Hm - H))
+        w = got[1]["w_top"]
+        if abs(Hm - H) <= 1e-10 * H:
+            root, st, slope, err, fl, col, conv = got
+            return root, st, slope, err, fl, col, conv
+        if len(pts) == 1:
+            lm = math.log(m) + math.log(H / Hm)          # H roughly in proportion to the holdup
+        else:
+            (x0, f0), (x1, f1) = pts[-2], pts[-1]
+            lm = x1 - f1 * (x1 - x0) / (f1 - f0) if f1 != f0 else x1
+        m = math.exp(lm)
+    return None
 
 
 def _interpolated_state(members, x, a, b, root, deg):
