@@ -291,3 +291,27 @@ def test_a_height_state_by_the_edge_of_a_blow_up_is_found():
     flows = [st for st in c.states if st.verdict == "flowing"]
     assert len(flows) == 1 and flows[0].slip_velocity == pytest.approx(0.7459770678, rel=1e-6)
     assert flows[0].holdup == pytest.approx(8.143689042, rel=1e-6)
+
+
+def test_a_static_column_is_a_state_of_its_own_not_a_missing_one():
+    """Figure 5 under `printed` (holdup 3.28): the census's one state is a frozen column (w below
+    FROZEN_W at the mass median and the surface), and collocation from its profile converges to a
+    static bed too.  It is confirmed (no flag), solve returns it as status static_bed, and the
+    report's case holds it as a static record with the census's numbers."""
+    from bvp_chute import solve
+    from bvp_chute.reproduce.states import solve_case
+    from bvp_chute.solve.attempt import FROZEN_W
+    sc = BUILTIN["fig5"].with_(model=ModelOptions.preset("printed"))
+    c = census(sc)
+    assert [st.verdict for st in c.states] == ["static"]
+    st = c.states[0]
+    assert st.solution.status == "static_bed" and st.flag == ""
+    assert st.wall_w > 0 and st.max_nu > 0.99 * NU_M
+    sol = solve(sc)
+    assert sol.status == "static_bed" and not sol.success
+    assert "static column" in sol.message and sol.census["by_class"] == {"static": 1}
+    case = solve_case(BUILTIN["fig5"], "printed", extras=False)
+    assert case.verdict == "static" and [r.verdict for r in case.states] == ["static"]
+    rec = case.states[0]
+    assert rec.profile == {} and rec.slip == pytest.approx(st.slip_velocity, rel=1e-12)
+    assert any(f"below {FROZEN_W:g}" in r for r in rec.reasons)

@@ -231,3 +231,26 @@ def test_a_recorded_write_from_another_process_is_refused(tmp_path):
     finally:
         rf.pid = os.getpid()
         rf.finish("complete", 0)
+
+
+def test_an_edit_by_the_package_keeps_the_file_chutes(tmp_path, capsys):
+    """validation/dem/compare.py rewrites a section of REPORT.md after chute reproduce wrote it:
+    record_edit updates the checksum, so the next run replaces the file instead of moving it
+    aside; an edit nobody recorded is still the user's."""
+    out = tmp_path / "o"
+    assert main(["solve", "fig9", "--out", str(out)]) == 0
+    summary = out / "summary.json"
+    summary.write_text(summary.read_text() + "\n")
+    assert runlog.record_edit(summary, "a tool of the package")
+    assert runlog.record_edit(out / "not-listed.txt", "x") is False
+    rec = _record(out)
+    assert rec["checksums"]["summary.json"] == checksum(summary)
+    assert rec["edited"]["summary.json"]["command"] == "a tool of the package"
+    capsys.readouterr()
+    assert main(["solve", "fig9", "--out", str(out)]) == 0
+    assert not (out / "summary.json.bak").exists()
+    assert "moved aside" not in capsys.readouterr().err
+    # without the record, the same edit is taken for the user's
+    summary.write_text(summary.read_text() + "\n")
+    assert main(["solve", "fig9", "--out", str(out)]) == 0
+    assert (out / "summary.json.bak").exists()

@@ -365,6 +365,27 @@ def record_extra(path, command: str) -> bool:
     return True
 
 
+def record_edit(path, command: str) -> bool:
+    """After a file a run wrote was edited in place by a tool of this package (the DEM
+    comparison rewrites the section "Against DEM" of ``validation/REPORT.md``), update its
+    checksum in the folder's ``run.json`` and note the edit, so the next run still knows the
+    file as chute's (and removes or rewrites it rather than moving it aside).
+
+    Returns whether the record was updated: not when the folder has no complete run record,
+    or the record does not list the file.
+    """
+    p = Path(path)
+    rec = _record_of(p.parent)
+    if rec is None or p.name not in rec.get("files", ()):
+        return False
+    rec["checksums"][p.name] = checksum(p)
+    edits = rec.get("edited") if isinstance(rec.get("edited"), dict) else {}
+    edits[p.name] = {"command": command, "at": _now()}
+    rec["edited"] = edits
+    _write_json_atomically(p.parent / RUN_FILE, rec)
+    return True
+
+
 __all__ = ["RUN_FILE", "RunFolder", "active", "checksum", "creating", "git_commit", "package_version",
-           "provenance", "read_record", "record_extra", "save_figure", "write_text", "writing", "writing_extra",
+           "provenance", "read_record", "record_edit", "record_extra", "save_figure", "write_text", "writing", "writing_extra",
            "wrote"]

@@ -8,7 +8,8 @@ d_hat = 1, s_hat = 0, 0.2, 0.4) and each reading:
   5-60 deg): its case and, where only the wall supplies energy, the minimum holdup m_min;
 * the solver: the census (every steady state, polished by collocation) at holdup ``SCAN_HOLDUP``
   = 8 (mean nu 0.5 at the caption's H/d = 16) at every ``SOLVER_ALPHAS`` (5 deg steps): the best
-  class there (flowing > plug > nonphysical > nothing).
+  class there (flowing > plug > nonphysical > static > nothing; a static column counts when
+  collocation converges to the static bed too).
 
 Consistency is checked both ways: a flowing state at an alpha the bound excludes at that
 holdup is a contradiction (it would mean the bound or the solver is wrong), and is
@@ -28,7 +29,7 @@ from ..model import ModelOptions
 from ..model.scenes import BUILTIN
 from ..solve.energy import existence_bound
 from ..solve.problem import Problem
-from ..studies.multiplicity import find_all
+from ..solve.census import census
 from ..studies.parallel import imap
 from .states import OPTIONS, PRESETS, code_hash
 
@@ -36,7 +37,7 @@ WALLS = (0.0, 0.2, 0.4)
 BOUND_ALPHAS = tuple(float(a) for a in range(5, 61))
 SOLVER_ALPHAS = tuple(float(a) for a in range(5, 61, 5))
 SCAN_HOLDUP = 8.0
-ORDER = ("flowing", "plug", "nonphysical")
+ORDER = ("flowing", "plug", "nonphysical", "static")
 
 
 def wall_scene(s_hat: float, alpha: float, reading: str, holdup: float = SCAN_HOLDUP):
@@ -58,10 +59,18 @@ def solver_scan(reading: str, s_hat: float, alphas=SOLVER_ALPHAS, holdup: float 
     for a in alphas:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            sols = [s for s in find_all(wall_scene(s_hat, a, reading, holdup), OPTIONS) if s.status == "converged"]
-        v = next((c for c in ORDER if any(s.verdict == c for s in sols)), "nothing")
-        verdicts.append(v)
-        details.append([(s.verdict, s.state.height[1e-2], s.state.slip_velocity) for s in sols])
+            c = census(wall_scene(s_hat, a, reading, holdup), solver=OPTIONS)
+        # a state counts when collocation confirms it: converged (its own class), or a static
+        # column the census found that collocation also converges to as a static bed
+        found = []
+        for st in c.states:
+            s = st.solution
+            if s is not None and s.status == "converged":
+                found.append((s.verdict, s.state.height[1e-2], s.state.slip_velocity))
+            elif st.verdict == "static" and s is not None and s.status == "static_bed":
+                found.append(("static", st.height[1e-2], st.slip_velocity))
+        verdicts.append(next((v for v in ORDER if any(f[0] == v for f in found)), "nothing"))
+        details.append(found)
     return {"alpha": list(alphas), "verdict": verdicts, "states": details}
 
 
@@ -139,7 +148,7 @@ def summary_rows(scan: dict) -> list:
             sv = scan["solver"][rd][sh]
             never = [a for a, c in zip(b["alpha"], b["case"]) if c.startswith("no_flow")]
             flows = [a for a, v in zip(sv["alpha"], sv["verdict"]) if v == "flowing"]
-            others = [f"{a:g} ({v})" for a, v in zip(sv["alpha"], sv["verdict"]) if v in ("plug", "nonphysical")]
+            others = [f"{a:g} ({v})" for a, v in zip(sv["alpha"], sv["verdict"]) if v in ("plug", "nonphysical", "static")]
             mins = [m for m in b["min_holdup"] if math.isfinite(m)]
             rows.append(dict(reading=rd, s_hat=sh, window=window(b, scan["holdup"]), never=never, flows=flows,
                              others=others, min_holdup_range=(min(mins), max(mins)) if mins else None))

@@ -25,6 +25,7 @@ from matplotlib.figure import Figure
 
 from ..io import runlog
 from .cases import curve_label
+from .states import short_verdict
 
 #: line style per class
 CLASS_LS = {"flowing": "-", "plug": "--", "nonphysical": ":", "static": "-."}
@@ -54,19 +55,22 @@ def _regime(s) -> str:
 
 
 def _why(case) -> str:
-    note = getattr(case, "note", "") or ""
-    return note.split(" (census:")[0].split("; census:")[0] if note else "no steady state"
+    return short_verdict(getattr(case, "note", "") or "")
 
 
 def plot_figure(spec, results: dict, path: Path) -> Path:
     """``results``: reading -> [(scene name, CaseResult)] in curve order.  Writes ``path`` (PNG)."""
     H_paper, nu_paper = STATED.get(spec.number, (None, None))
-    readings = [rd for rd in results if any(c.states for _, c in results[rd])]
+    readings = [rd for rd in results if any(s.profile for _, c in results[rd] for s in c.states)]
     none_lines = []
     for rd in results:
         empty = [(name, case) for name, case in results[rd] if not case.states]
-        if empty:
-            none_lines.append(f"{rd}: " + "; ".join(f"{curve_label(spec, name)}: {_why(case)}" for name, case in empty))
+        static = [(name, s) for name, case in results[rd] for s in case.states if not s.profile]
+        if empty or static:
+            none_lines.append(f"{rd}: " + "; ".join(
+                [f"{curve_label(spec, name)}: {_why(case)}" for name, case in empty]
+                + [f"{curve_label(spec, name)}: a static column (census, confirmed by collocation; not drawn), "
+                   f"slip {s.slip:.3g}, max nu {s.max_nu:.3g}" for name, s in static]))
     ncol = len(spec.panels)
     nrow = max(1, len(readings))
     fig = Figure(figsize=(3.7 * ncol + 1.6, 3.3 * nrow + 1.0 + 0.16 * len(none_lines)))
@@ -84,6 +88,8 @@ def plot_figure(spec, results: dict, path: Path) -> Path:
             for name, case in curves:
                 many = len(case.states) > 1
                 for n, s in enumerate(case.states):
+                    if not s.profile:
+                        continue
                     eta = np.asarray(s.profile["eta"])
                     y = np.asarray(s.profile[f])
                     keep = eta <= top if top else slice(None)
@@ -123,7 +129,7 @@ def plot_figure(spec, results: dict, path: Path) -> Path:
     fig.suptitle(f"Figure {spec.number}: {spec.caption}", fontsize=9, wrap=True)
     bottom = 0.0
     if none_lines:
-        note = "No state: " + " | ".join(none_lines)
+        note = "Not drawn: " + " | ".join(none_lines)
         fig.text(0.01, 0.005, note, fontsize=7, color="0.3", wrap=True, va="bottom")
         # the note's height: about 0.06 in a character at 7 pt, 0.12 in a line
         width, height = fig.get_size_inches()
@@ -163,7 +169,7 @@ def plot_existence(scan: dict, path: Path) -> Path:
             sv = scan["solver"][rd][wall]
             for ak, cls in zip(sv["alpha"], sv["verdict"]):
                 mk = {"flowing": ("o", "C0"), "plug": ("s", "0.5"), "nonphysical": ("^", "0.5"),
-                      "nothing": ("x", "k")}[cls]
+                      "static": ("D", "C5"), "nothing": ("x", "k")}[cls]
                 ax.plot([ak], [m_scan], marker=mk[0], color=mk[1], ms=5, ls="none")
             ax.set_ylim(1e-4, 1e3)
             ax.set_xlim(a[0] - da / 2, a[-1] + da / 2)
@@ -183,7 +189,9 @@ def plot_existence(scan: dict, path: Path) -> Path:
                Patch(color=colours["wall_sink"], label="needs an absorbing wall state"),
                Line2D([], [], color="C2", label="m_min"),
                Line2D([], [], marker="o", color="C0", ls="none", label="census: flowing"),
-               Line2D([], [], marker="s", color="0.5", ls="none", label="census: plug/nonphysical"),
+               Line2D([], [], marker="s", color="0.5", ls="none", label="census: plug"),
+               Line2D([], [], marker="^", color="0.5", ls="none", label="census: nonphysical"),
+               Line2D([], [], marker="D", color="C5", ls="none", label="census: static column"),
                Line2D([], [], marker="x", color="k", ls="none", label="census: no steady state")]
     fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7, frameon=False)
     fig.suptitle("Where steady flow can exist: figure 3's walls (mu = 0.41, r = 0.84, d_hat = 1), "

@@ -20,6 +20,7 @@ import numpy as np
 import scipy
 
 from ..io import runlog
+from ..solve.attempt import FROZEN_W
 from ..solve.energy import BOUND_ASSUMPTIONS, BOUND_CASES
 from ..studies.parallel import executor_for
 from .cases import GROUPS, SPECS, case_of, parse_target
@@ -28,7 +29,7 @@ from .existence import contradictions, scan_existence, summary_rows
 from .figplots import plot_existence
 from .run import CACHEDIR, FIGDIR, Progress, run_group, solve_sets
 from .stated import H_RTOL, stated_numbers
-from .states import CLOSURE_SENSITIVE, OTHER_CLOSURES, PRESETS, TREND_STEPS
+from .states import CLOSURE_SENSITIVE, OTHER_CLOSURES, PRESETS, TREND_STEPS, short_verdict
 
 #: The derivation report's erratum behind each switch (docs/derivation.md §8).
 ERRATUM_OF = {"b_reading": "9 ((17): B's grouping)", "b_length": "8 ((16), (46) vs (B15): sigma or d)",
@@ -100,7 +101,7 @@ def summary_table(cases: dict, stated_figs) -> list:
             fig = ", ".join(map(str, figs))
             name = case.scene + (f" (= {', '.join(case.same_as)})" if case.same_as else "")
             if not case.states:
-                verdict = case.note.split(" (census:")[0].split("; census:")[0] if case.note else "no steady state"
+                verdict = short_verdict(case.note)
                 lines.append(f"| {fig} | {name} | `{rd}` | - | none | - | - | - | {verdict} (census); energy bound: "
                              f"{case.bound['statement']} | - | - |")
                 continue
@@ -112,15 +113,16 @@ def summary_table(cases: dict, stated_figs) -> list:
 
 
 def counts_table(cases: dict) -> list:
-    lines = ["| reading | distinct sets | a flowing state | a plug only | a nonphysical state only | no steady state (census) |"
-             " flowing states (all sets) | closure-sensitive of those |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| reading | distinct sets | a flowing state | a plug only | a nonphysical state only | a static column only |"
+             " no steady state (census) | flowing states (all sets) | closure-sensitive of those |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for rd, by in cases.items():
         d = _distinct(by)
-        c = {v: sum(case.verdict == v for case, _ in d) for v in ("flowing", "plug", "nonphysical", "nothing")}
+        c = {v: sum(case.verdict == v for case, _ in d) for v in ("flowing", "plug", "nonphysical", "static", "nothing")}
         fl = [s for case, _ in d for s in case.flowing]
         sens = sum(bool(s.closure_sensitive) for s in fl)
-        lines.append(f"| `{rd}` | {len(d)} | {c['flowing']} | {c['plug']} | {c['nonphysical']} | {c['nothing']} | "
-                     f"{len(fl)} | {sens} |")
+        lines.append(f"| `{rd}` | {len(d)} | {c['flowing']} | {c['plug']} | {c['nonphysical']} | {c['static']} | "
+                     f"{c['nothing']} | {len(fl)} | {sens} |")
     return lines
 
 
@@ -290,7 +292,9 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
              "printed, less the impossible ones) and `paper_fit` (a calibration to figure 10's stated pair); see "
              "`bvp_chute.model.READINGS` and `docs/derivation.md` §7.",
              "- Every converged state is classified `flowing`, `plug` or `nonphysical` "
-             "(`bvp_chute.solve.admissibility`); only flowing states are flows. The states are the census's "
+             "(`bvp_chute.solve.admissibility`); only flowing states are flows. A `static` state is a frozen "
+             f"column (w below {FROZEN_W:g} at the mass median or at the surface) that the census found and collocation "
+             "converges to as a static bed too; it has the census's numbers and is not drawn. The states are the census's "
              "(`bvp_chute.solve.census`: every zero of the wall residual, found by shooting from the free surface, "
              "each polished by collocation), so \"no steady state\" is what the census showed, with its certificate; "
              "where the energy bound proves non-existence too, the report says so.",

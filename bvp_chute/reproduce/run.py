@@ -19,7 +19,7 @@ from ..model.scenes import BUILTIN, NOTES
 from ..studies.parallel import imap
 from .cases import SPECS, case_of, curve_label, distinct_sets
 from .figplots import plot_figure
-from .states import PRESETS, PROFILE_FIELDS, solve_case
+from .states import PRESETS, PROFILE_FIELDS, short_verdict, solve_case
 
 FIGDIR, DATADIR, CACHEDIR = "reproduce/figures", "reproduce/data", "reproduce/.cache"
 
@@ -75,6 +75,8 @@ def write_figure_csv(spec, cases: dict, path: Path) -> Path:
             for name in spec.scenes:
                 case = by[name]
                 for i, s in enumerate(case.states):
+                    if not s.profile:            # a static column: the census's scalars, no profile
+                        continue
                     cols = [s.profile[k] for k in PROFILE_FIELDS]
                     for vals in zip(*cols):
                         w.writerow([spec.number, name, case.scene, rd, i + 1, s.verdict, f"{s.holdup:.10g}",
@@ -101,14 +103,9 @@ def figure_verdict(spec, by: dict) -> tuple:
     return (f"partly: a flowing state for {k} of {n} curves", why)
 
 
-def _short(note: str) -> str:
-    """The census verdict without its certificate's details (the part before "(census:")."""
-    return note.split(" (census:")[0].split("; census:")[0] if note else "census"
-
-
 def _why_none(case) -> str:
     if case.verdict == "nothing":
-        return f"no steady state ({_short(case.note)}); energy bound: {case.bound['statement']}"
+        return f"{short_verdict(case.note)} (census); energy bound: {case.bound['statement']}"
     return "only " + ", ".join(f"{s.verdict} ({s.reasons[0] if s.reasons else ''})" for s in case.states)
 
 

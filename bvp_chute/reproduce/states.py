@@ -54,7 +54,7 @@ from .metrics import shape_metrics
 
 PRESETS = ("derived", "printed", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
-CACHE_VERSION = 7
+CACHE_VERSION = 8
 #: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
 #: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
 OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)
@@ -88,7 +88,9 @@ class StateRecord:
 
     Attributes
     ----------
-    verdict : {"flowing", "plug", "nonphysical"}
+    verdict : {"flowing", "plug", "nonphysical", "static"}
+        "static": a frozen column the census found and collocation converges to as a static bed
+        too (:func:`static_record`); it has the census's scalars, no shape numbers and no profile.
     reasons : list of str
         Why a rejected state was rejected (empty for a flow).
     holdup : float
@@ -151,7 +153,8 @@ class CaseResult:
     bound : dict
         The existence bound (:func:`bvp_chute.solve.existence_bound`): case, statement, min_holdup.
     note : str
-        With no state: what the census showed (its verdict in words, with the certificate).
+        With no state: what the census showed (its verdict in words, with the certificate); with
+        states: the census states collocation did not confirm, if any.
     seconds : float
     """
 
@@ -170,8 +173,8 @@ class CaseResult:
 
     @property
     def verdict(self) -> str:
-        """"flowing" if any state flows, else "plug"/"nonphysical" if one converged, else "nothing"."""
-        for v in ("flowing", "plug", "nonphysical"):
+        """"flowing" if any state flows, else "plug"/"nonphysical"/"static" if there is one, else "nothing"."""
+        for v in ("flowing", "plug", "nonphysical", "static"):
             if any(s.verdict == v for s in self.states):
                 return v
         return "nothing"
@@ -226,28 +229,47 @@ def record(sol) -> StateRecord:
                        max_nu=_f(st.max_nu), guess=sol.guess, metrics=shape_metrics(sol), profile=_profile(sol))
 
 
+def static_record(st) -> StateRecord:
+    """A StateRecord of a census state classed static whose collocation polish converged to a
+    static bed as well (status ``static_bed``): the census's scalars, no profile."""
+    return StateRecord(verdict="static", reasons=[*st.reasons, "collocation converges to a static bed too"],
+                       holdup=_f(st.holdup), H={_nu_key(k): _f(v) for k, v in st.height.items()},
+                       mean_nu={_nu_key(k): _f(v) for k, v in st.mean_nu.items()},
+                       slip=_f(st.slip_velocity), surface_velocity=_f(st.surface_velocity),
+                       flow_rate=_f(st.flow_rate), wall_nu=_f(st.wall_nu), wall_w=_f(st.wall_w),
+                       max_nu=_f(st.max_nu), guess=f"census w_top={st.w_top:.10g}", metrics={}, profile={})
+
+
+def _static(st) -> bool:
+    return st.verdict == "static" and st.solution is not None and st.solution.status == "static_bed"
+
+
 def _at_holdup(scene: Scene, holdup: float) -> Scene:
     return scene.with_(height=None, holdup=float(holdup))
 
 
 # -- finding the states ------------------------------------------------------------------
-def find_states(scene: Scene, opt: SolverOptions) -> tuple[list, str]:
-    """(converged Solutions, note): every steady state of ``scene``, from the census
-    (:mod:`bvp_chute.solve.census`), each polished by collocation.  With none, the note is the
-    census's verdict: what it showed, and where in the holdup range flowing states do exist."""
+def find_states(scene: Scene, opt: SolverOptions) -> tuple[list, list, str]:
+    """(converged Solutions, static StateRecords, note): every steady state of ``scene``, from the
+    census (:mod:`bvp_chute.solve.census`), each polished by collocation; the static columns that
+    collocation confirms as static beds are records of their own (:func:`static_record`).  The
+    note is the census's verdict when no state converged, or names the states that did not."""
     c = census(scene, solver=opt)
     sols = [st.solution for st in c.states if st.solution is not None and st.solution.status == "converged"]
-    if sols:
-        return sols, ""
-    return [], census_verdict(c)
+    statics = [static_record(st) for st in c.states if _static(st)]
+    if sols or statics:
+        left = [st for st in c.states if not _static(st) and not (st.solution is not None
+                                                                   and st.solution.status == "converged")]
+        return sols, statics, "; ".join(f"unconfirmed census state w_top={st.w_top:.6g}: {st.flag}" for st in left)
+    return [], [], census_verdict(c)
 
 
 def census_verdict(c) -> str:
     """The census's verdict in words when it found no state: the certificate, and (for a height) the
     range of H(surface_nu) the flowing states of the holdups searched span."""
     if c.states:
-        return (f"the census found {len(c.states)} state(s), but the collocation polish converged for none: "
-                + "; ".join(st.flag for st in c.states))
+        return (f"the census found {len(c.states)} state(s), but none is confirmed by collocation: "
+                + "; ".join(f"{st.verdict}: {st.flag}" for st in c.states))
     where = f"holdup {c.holdups[0]:g}" if c.height is None else f"H({c.surface_nu:g}) = {c.height:g}"
     text = f"no steady state at {where} (census: {c.certificate})"
     cu = c.curve
@@ -257,11 +279,17 @@ def census_verdict(c) -> str:
         if flow.any():
             text = (f"no steady state at {where}; flowing states exist only for H(1e-2) "
                     f"{cu['height'][flow].min():.4g}-{cu['height'][flow].max():.4g} (holdups "
-                    f"{cu['holdup'][flow].min():.4g}-{cu['holdup'][flow].max():.4g} of {lo:.3g}-{hi:.3g}; census: "
-                    f"{c.certificate})")
+                    f"{cu['holdup'][flow].min():.4g}-{cu['holdup'][flow].max():.4g} of the {lo:.3g}-{hi:.3g} searched); "
+                    f"census: {c.certificate}")
         else:
             text = f"no steady state at {where}; no flowing state for any holdup {lo:.3g}-{hi:.3g} (census: {c.certificate})"
     return text
+
+
+def short_verdict(note: str) -> str:
+    """The census's verdict in words without its certificate (the part before "(census:" or
+    "; census:"): what a table cell or a figure's note line shows."""
+    return note.split(" (census:")[0].split("; census:")[0] if note else "no steady state"
 
 
 # -- the extras of a flowing state -------------------------------------------------------
@@ -491,14 +519,14 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
     t0 = time.perf_counter()
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
-        sols, note = find_states(sc, opt)
-        sols = sorted(sols, key=lambda s: s.state.height[1e-2] if s.state else math.inf)
+        sols, statics, note = find_states(sc, opt)
         recs = []
         for s in sols:
             r = record(s)
             if s.success and extras:
                 r = dataclasses.replace(r, **_extras(s, sc, opt, trends))
             recs.append(r)
+        recs = sorted(recs + statics, key=lambda r: r.H["0.01"] if math.isfinite(r.H["0.01"]) else math.inf)
         b = existence_bound(Problem.from_scene(sc if sc.holdup is not None else _at_holdup(sc, 0.3 * sc.height)))
     res = CaseResult(scene=scene.name, same_as=list(same_as), reading=reading,
                      mode="holdup" if sc.holdup is not None else "height", states=recs,
@@ -512,4 +540,4 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
 
 
 __all__ = ["CLOSURE_SENSITIVE", "CaseResult", "PRESETS", "StateRecord", "TREND_STEPS", "code_hash",
-           "erratum_flips", "find_states", "record", "set_key", "solve_case", "trend_values"]
+           "erratum_flips", "find_states", "record", "set_key", "short_verdict", "static_record", "solve_case", "trend_values"]

@@ -126,7 +126,9 @@ class CensusState(FlowScalars):
         Largest relative difference of slip, surface velocity and H(1e-2) between census and
         collocation (NaN without a polish).
     flag : str
-        Empty, or why the state is not confirmed (no polish, the polish failed, or disagreed).
+        Empty, or why the state is not confirmed (no polish, the polish failed, or disagreed).  A
+        static state is confirmed when collocation converges to a static bed too (status
+        ``static_bed``, which has no numbers to compare: ``agreement`` stays NaN).
     """
 
     w_top: float
@@ -662,8 +664,10 @@ def _finish(scene, found, td, opt, solver):
             flag = f"the census's numbers are interpolated with an estimated error of {err:.1e}"
         if opt.polish:
             sol, agree = _polish(scene, st, td, fl, col, solver)
-            if sol.state is None:
-                flag = flag or f"the collocation polish did not converge ({sol.status}: {sol.message[:120]})"
+            if st["verdict"] == "static" and sol.status == "static_bed":
+                pass                    # confirmed as static: a static bed has no numbers to compare
+            elif sol.state is None:
+                flag = flag or f"the collocation polish did not converge ({sol.status}: {sol.message})"
             elif not agree <= AGREE_RTOL:
                 flag = flag or f"census and collocation differ by {agree:.1e} (more than {AGREE_RTOL:g})"
         else:

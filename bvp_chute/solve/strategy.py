@@ -154,7 +154,8 @@ def solve(scene: Scene, options: SolverOptions | None = None, guess=None, search
 
 def solve_by_census(scene: Scene, opt: SolverOptions | None = None, census_options=None) -> Solution:
     """The census's answer for ``scene`` as one Solution (module docstring): the densest flowing state,
-    else the densest converged state that is not a flow, else a "no_state" record."""
+    else the densest converged state that is not a flow, else a static column the census found and
+    collocation confirms (status "static_bed"), else a "no_state" record."""
     from .census import census        # the census polishes by collocation: it imports this layer's attempt
     opt = opt or SolverOptions()
     t0 = time.perf_counter()
@@ -178,6 +179,16 @@ def census_solution(c, t0=None) -> Solution:
             "this": None if pick is None else c.states.index(pick) + 1,
             "certificate": c.certificate, "how": how}
     wall = (time.perf_counter() - t0) if t0 is not None else math.nan
+    statics = [st for st in c.states if st.verdict == "static" and st.solution is not None
+               and st.solution.status == "static_bed"]
+    if pick is None and statics:
+        # no state flows or converged: a static column that collocation confirms is the answer
+        st = statics[-1]
+        info["this"] = c.states.index(st) + 1
+        return replace(st.solution, scene=scene, census=info, wall_time_s=wall,
+                       guess=f"census (w_top = {st.w_top:.6g})",
+                       message=st.solution.message + f"; the census's state {info['this']} at {where} is a static "
+                       f"column ({st.reasons[0]}), confirmed by collocation ({how})")
     if pick is None:
         from .census import NO_STATE
         P = Problem.from_scene(scene if scene.holdup is not None else scene.with_(height=None, holdup=1.0))
@@ -186,8 +197,8 @@ def census_solution(c, t0=None) -> Solution:
                        formulation="overburden", variant=scene.model.variant, alpha_deg=scene.alpha_deg,
                        guess="census", holdup=c.holdups[0] if c.height is None else math.nan,
                        wall_time_s=wall) if not c.states else \
-            failure(status="not_converged", message=f"the census found {len(c.states)} state(s) at {where} but the "
-                    f"collocation polish converged for none: " + "; ".join(st.flag for st in c.states),
+            failure(status="not_converged", message=f"the census found {len(c.states)} state(s) at {where} but "
+                    f"none is confirmed by collocation: " + "; ".join(f"{st.verdict}: {st.flag}" for st in c.states),
                     scene=scene, formulation="overburden", variant=scene.model.variant, alpha_deg=scene.alpha_deg,
                     guess="census", wall_time_s=wall)
     sol = pick.solution

@@ -5,10 +5,10 @@
 
 For each DEM case (``dem_data.ALL_CASES``) the matching model scene is built
 (:func:`model_scene`: the holdup from the DEM particle count, the wall mapped as stated in
-``WALL_MAPPING``), and under each reading preset every converged state the multiplicity
-search reaches (:func:`bvp_chute.reproduce.states.solve_case`, 24 starts) is recorded with
-its class (flowing / plug / nonphysical), together with what the package's own strategy
-``bvp_chute.solve`` (starts, then continuation in holdup) returns: its status and message
+``WALL_MAPPING``), and under each reading preset every state the census finds
+(:func:`bvp_chute.reproduce.states.solve_case`) is recorded with its class (flowing / plug /
+nonphysical / static), together with what the multi-start strategy
+``bvp_chute.solve(..., search="starts")`` (starts, then continuation in holdup) returns: its status and message
 when it fails, and its state when it reaches one the search missed.  On each state the
 numbers the DEM analysis reports are measured with the DEM's own definitions
 (:func:`state_numbers`) and set next to the DEM's, with relative differences.
@@ -47,6 +47,7 @@ if str(ROOT) not in sys.path:
 import bvp_chute  # noqa: E402
 from bvp_chute import ModelOptions, Scene, SolverOptions, solve  # noqa: E402
 from bvp_chute.reproduce.states import PRESETS, StateRecord, cache_key, record, solve_case  # noqa: E402
+from bvp_chute.io.runlog import record_edit  # noqa: E402
 from bvp_chute.solve.admissibility import CLASSES  # noqa: E402
 
 
@@ -66,7 +67,7 @@ FLAT_WALL = {"s_hat": 0.0, "d_hat": 10.0}
 #: the DEM numbers compared (DEM JSON key -> comparison name); each is measured on the model
 #: state with the DEM's definition (state_numbers)
 QUANTITIES = ("slip", "surface_velocity", "mean_velocity", "bulk_nu", "mean_nu", "H", "flow_rate")
-STATE_CLASSES = tuple(CLASSES)
+STATE_CLASSES = tuple(CLASSES) + ("static",)
 ROW_CLASSES = STATE_CLASSES + ("none",)
 
 WALL_MAPPING = {
@@ -212,7 +213,7 @@ def _strategy(scene: Scene, reading: str, cache_dir=None) -> tuple:
             return d["summary"], (None if d["record"] is None else StateRecord(**d["record"]))
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
-        s = solve(sc, SolverOptions())
+        s = solve(sc, SolverOptions(), search="starts")     # the multi-start strategy, beside the census
     starts = _start_statuses(s)
     summary = {"status": s.status, "verdict": s.verdict, "message": s.message, "starts": starts,
                "all_starts_static_bed": bool(starts) and all(v == "static_bed" for v in starts.values())}
@@ -225,14 +226,14 @@ def _strategy(scene: Scene, reading: str, cache_dir=None) -> tuple:
 
 
 def solve_scene(scene: Scene, reading: str, cache_dir=None) -> dict:
-    """Every state of ``scene`` under ``reading``: the multiplicity search, then the strategy.
+    """Every state of ``scene`` under ``reading``: the census (solve_case), then the strategy.
 
     Returns {"states": [(StateRecord, source)], "search_note", "strategy": {status, verdict,
     message, starts, all_starts_static_bed}, "bound": the energy bound's statement, "seconds"}.
     """
     t0 = time.perf_counter()
     res = solve_case(scene, reading, extras=False, cache_dir=cache_dir)
-    states = [(r, "multiplicity search") for r in res.states]
+    states = [(r, "census") for r in res.states]
     strat, r = _strategy(scene, reading, cache_dir)
     strat = dict(strat)
     if r is not None:
@@ -326,6 +327,8 @@ def _profile_figure(name, case, found_by_reading, path):
             continue
         for i, (rec, _source) in enumerate(found["states"], start=1):
             pr = rec.profile
+            if not pr:                        # a static column: the census's scalars, no profile
+                continue
             e = np.asarray(pr["eta"])
             flowing = rec.verdict == "flowing"
             # flowing solid, rejected dashed; a reading's second and later states carry markers
@@ -649,6 +652,9 @@ def replace_section(path: Path, header: str, body: str) -> None:
 def write_text(doc, report=None, readme=None) -> None:
     if report is not None:
         replace_section(Path(report), REPORT_HEADER, report_section(doc))
+        # REPORT.md is chute reproduce's file: its run record learns the new checksum, so the
+        # next reproduce rewrites it instead of moving it aside as a file chute did not write
+        record_edit(Path(report), "python validation/dem/compare.py")
     if readme is not None:
         replace_section(Path(readme), README_HEADER, readme_section(doc))
 
@@ -765,8 +771,8 @@ def main(outdir=HERE, readings=READINGS, cache_dir=None, progress=print, report=
         "python": platform.python_version(),
         "wall_mapping": WALL_MAPPING, "height_origin": ORIGIN, "definitions": DEFINITIONS,
         "model_friction": "mu = mu_w as in the DEM case (the model's frictional terms on for mu > 0, off for mu = 0)",
-        "search": "bvp_chute.reproduce.states.solve_case (multiplicity search, 24 starts, extras off) plus "
-                  "bvp_chute.solve (starts and holdup continuation)",
+        "search": "bvp_chute.reproduce.states.solve_case (the census, extras off) plus "
+                  "bvp_chute.solve(search='starts') (starts and holdup continuation)",
         "classes": list(ROW_CLASSES),
         "random_base": _random_base(),
         "holdup_below_eta0_range": [min(dem_data.load_case(n)["meta"]["holdup_below_eta0"] for n in dem_data.ALL_CASES),
