@@ -140,3 +140,14 @@ def test_chute_extremes_rejects_bad_jobs_before_any_work(tmp_path):
     p = _chute("extremes", "--out", "e", "--jobs", "0", cwd=tmp_path)
     assert p.returncode == 2 and "--jobs = 0" in p.stderr
     assert not (tmp_path / "e").exists()
+
+
+def test_every_extremes_outcome_has_a_colour_and_draws(tmp_path):
+    """A census 'no_state' cell once had no colour: the picture of a full grid raised KeyError."""
+    from bvp_chute.io import extremes as xio
+    assert set(xio.COLOURS) == set(OUTCOMES)
+    rows = [dict(factor="f", label=f"v{i}", changes={}, outcome=o, seconds=0.1, reason=o)
+            for i, o in enumerate(OUTCOMES)]
+    path = xio.plot(rows, tmp_path / "x.png", "every outcome")
+    assert path.stat().st_size > 5_000
+    assert sum(xio.counts(rows).values()) == len(OUTCOMES)

@@ -29,7 +29,7 @@ from bvp_chute._generated import wall as gen_wall
 from bvp_chute.model import NU_M, RADIAL_DISTRIBUTIONS, coefficients
 from bvp_chute.model.scenes import BUILTIN
 from bvp_chute.solve.census import AGREE_RTOL, CensusOptions, census
-from bvp_chute.solve.census import _zeros_along
+from bvp_chute.solve.census import _turns, _zeros_along
 from bvp_chute.solve.energy import existence_bound
 from bvp_chute.solve.problem import Problem
 from bvp_chute.solve.topdown import TopDown, fly, restep
@@ -203,6 +203,28 @@ def test_folds_are_where_two_states_appear(fig9_range):
         # a "max" fold: the two states exist below it; a "min" fold: above it
         more, fewer = (below, above) if f.kind == "max" else (above, below)
         assert len(more.states) == len(fewer.states) + 2, (f, len(below.states), len(above.states))
+
+
+def test_a_curve_that_jitters_into_an_asymptote_has_no_folds():
+    """Figure 9's zero curve runs vertically into the cold asymptote (holdup 5.0191178719 for
+    w_top 1e-8..2e-7, jittering by ~3e-10 in holdup): each jitter was once reported as a fold
+    (37 of them).  A turn counts only once the curve moves back by more than the tolerance."""
+    rng = np.random.default_rng(3)
+    jitter = 1.6 + 6e-11 * rng.standard_normal(40)
+    assert _turns(list(jitter), 1e-6) == []
+    x = np.linspace(-1, 1, 41)
+    assert _turns(list(1.6 - x ** 2 + 6e-11 * rng.standard_normal(41)), 1e-6) == [20]
+    assert _turns(list(np.cos(3 * np.pi * x)), 1e-6) == [7, 13, 20, 27, 33]
+
+
+@pytest.mark.slow
+def test_figure_9_to_holdup_40_has_the_same_two_folds(fig9_range):
+    """Holdups to 40 take the range down to w_top 1e-8, into the vertical stretch above (8 s)."""
+    wide = census(_scene("fig9"), holdup=(0.1, 40.0), options=FAST)
+    assert min(wide.w_range) < 1e-7
+    assert len(wide.folds) == 2
+    for f, g in zip(wide.folds, fig9_range.folds):
+        assert f.kind == g.kind and abs(f.holdup - g.holdup) < 1e-8 * g.holdup
 
 
 def test_asymptotes_and_ends_of_figure_9(fig9_range):

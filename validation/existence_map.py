@@ -141,8 +141,8 @@ def main(argv=None):
                          + ("" if not rest else " + " + ", ".join(x[2] for x in rest)))
         lines.append(f"| {c} (mu = {sc.mu:g}, s_hat = {sc.s_hat:g}) | " + " | ".join(cells) + " |")
         print(lines[-1], flush=True)
-    lines += ["", "Cells: the number of flowing states found, with the max nu of each, then the classes of the "
-              "converged states that are not flows."]
+    lines += ["", "Cells: the number of flowing states found (with the max nu of each, where there are any), "
+              "then after + the classes of the states that are not flows."]
     (OUT / "existence_map.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -15,7 +15,8 @@ from ..studies.extremes import OUTCOMES, worst_balance
 
 #: one colour per outcome: converged classes first, then named failures, then defects
 COLOURS = {"flowing": "#2b8cbe", "plug": "#a6bddb", "nonphysical": "#fdd0a2", "not_converged": "#bdbdbd",
-           "static_bed": "#969696", "continuation_failed": "#d9d9d9", "time_budget": "#fc9272",
+           "static_bed": "#969696", "no_state": "#e5d8bd", "continuation_failed": "#d9d9d9",
+           "time_budget": "#fc9272",
            "error": "#000000"}
 
 
@@ -79,7 +80,8 @@ def plot(rows, path: Path, title: str) -> Path:
     ax.grid(which="minor", color="white", lw=1.5)
     ax.tick_params(which="minor", length=0)
     c = counts(rows)
-    note = {"time_budget": "time_budget: undecided within the budget", "continuation_failed":
+    note = {"no_state": "no_state: the census found none", "time_budget": "time_budget: undecided within the budget",
+            "continuation_failed":
             "continuation_failed: no start converged", "error": "error (a defect)"}
     ax.legend(handles=[Patch(color=COLOURS[o], label=f"{note.get(o, o)} ({c[o]})") for o in OUTCOMES],
               loc="upper center", bbox_to_anchor=(0.5, -0.04), ncol=4, fontsize=7, frameon=False)

@@ -1278,6 +1278,37 @@ def _curve_table(by_key, curves):
 
 #: passes of the fold refinement at most; each narrows the window around the fold
 FOLD_PASSES = 4
+#: a turn of a zero curve counts as a fold only if the curve then moves back by more than this
+#: many times ``rtol_scan`` in s = ln(holdup cos alpha): a curve that runs vertically into the cold
+#: asymptote jitters by ~1e-10 in s, and each jitter is not a fold
+FOLD_MIN_TURN = 100.0
+
+
+def _turns(v, tol):
+    """Interior indices where the sequence ``v`` turns, ignoring excursions of at most ``tol``: an
+    extreme of a monotone run counts once the sequence has moved back from it by more than ``tol``."""
+    out = []
+    hi = lo = 0
+    d = 0
+    for k in range(1, len(v)):
+        if d == 0:
+            hi = k if v[k] > v[hi] else hi
+            lo = k if v[k] < v[lo] else lo
+            if v[hi] - v[lo] > tol:
+                d = 1 if hi > lo else -1
+        elif d == 1:
+            if v[k] > v[hi]:
+                hi = k
+            elif v[hi] - v[k] > tol:
+                out.append(hi)
+                d, lo = -1, k
+        else:
+            if v[k] < v[lo]:
+                lo = k
+            elif v[k] - v[lo] > tol:
+                out.append(lo)
+                d, hi = 1, k
+    return [k for k in out if 0 < k < len(v) - 1]
 
 
 def _folds(td, curves, lw, per, opt):
@@ -1288,20 +1319,23 @@ def _folds(td, curves, lw, per, opt):
     1e-9 of the holdup (or FOLD_PASSES passes)."""
     cands = []
     for path in curves:
-        for k in range(1, len(path) - 1):
+        for k in _turns([per[j][i] for j, i in path], FOLD_MIN_TURN * opt.rtol_scan):
             (j0, i0), (j1, i1), (j2, i2) = path[k - 1], path[k], path[k + 1]
             if len({j0, j1, j2}) < 3:
                 continue
             s0, s1, s2 = per[j0][i0], per[j1][i1], per[j2][i2]
-            if (s1 - s0) * (s2 - s1) < 0:
+            if (s1 - s0) * (s2 - s1) <= 0:
                 a, b = min(lw[j0], lw[j2]), max(lw[j0], lw[j2])
                 # the first window: a third of the span around the parabola's vertex through the three
-                x3, y3 = np.array([lw[j0], lw[j1], lw[j2]]), np.array([s0, s1, s2])
+                # (centred and scaled: through three close points far from ln w = 0 the plain fit is
+                # poorly conditioned)
+                h = max(b - a, 1e-300)
+                x3, y3 = (np.array([lw[j0], lw[j1], lw[j2]]) - lw[j1]) / h, np.array([s0, s1, s2])
                 c2 = np.polyfit(x3, y3, 2)
-                xv = -c2[1] / (2 * c2[0]) if c2[0] != 0 else lw[j1]
+                xv = lw[j1] + h * (-c2[1] / (2 * c2[0])) if c2[0] != 0 else lw[j1]
                 xv = min(max(xv, a), b)
                 half = (b - a) / 6.0
-                cands.append([max(a, xv - half), min(b, xv + half), s1, "max" if s1 > s0 else "min",
+                cands.append([max(a, xv - half), min(b, xv + half), s1, "max" if s1 >= max(s0, s2) else "min",
                               math.nan, math.inf, xv])
     todo = list(range(len(cands)))
     for _pass in range(FOLD_PASSES):
