@@ -96,7 +96,7 @@ COMMANDS = {
     ("README.md", "chute bench --out bench"):
         slow("the work-precision study, about 2 min; the tutorial's chute bench --quick is its one-state run"),
     ("README.md", "chute extremes --out ext"):
-        slow("the robustness grid, about 5 min; test_cli_runs.py runs its start (Ctrl-C)"),
+        slow("the robustness grid, about 1.5 min; test_cli_runs.py runs its start (Ctrl-C)"),
     ("README.md", 'chute solve fig14_mu0.2 --out out14; echo "exit $?"'):
         slow("the census of a height without a state (a few seconds); test_cli.py::test_no_flow_exits_1_and_still_"
              "writes_the_summary and ::test_a_long_failure_message_is_wrapped_on_the_terminal_and_whole_in_the_"
