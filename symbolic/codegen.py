@@ -200,8 +200,9 @@ def _prologue(needed, phi=None, given=()):
         names = ", ".join(n if n in needed else "_" for n in order)
         return lines + [f"    nu, z, ({names}) = {fn}_at_phi({phi}, p, closure)" if coeff
                         else f"    nu, z = NU_M * expit({phi}), expit(-{phi})"]
-    params = (set(needed) | ({"r", "mu"} if coeff else set())) - set(given)
-    return _unpack(S.PARAM_NAMES, params, "p") + _unpack(order, needed, f"{fn}(nu, z, r, mu, closure)")
+    bulk = ", ".join(S.BULK_PARAM_NAMES)
+    params = (set(needed) | ({"r", "mu", *S.BULK_PARAM_NAMES} if coeff else set())) - set(given)
+    return _unpack(S.PARAM_NAMES, params, "p") + _unpack(order, needed, f"{fn}(nu, z, r, mu, closure, {bulk})")
 
 
 def _array_function(name, args, doc, states, exprs, shape_of, jac=False):
@@ -429,29 +430,35 @@ def coefficients_module() -> str:
     vlines, vouts = body(S.VALUE_NAMES)
     dlines, douts = body(derivs)
     by_name = dict(zip(derivs, douts))
+    bulk = ", ".join(S.BULK_PARAM_NAMES)
+    bulk_default = ", ".join(f"{n}=0.0" for n in S.BULK_PARAM_NAMES)
     lines = [banner("coefficients", what), "from scipy.special import expit", "",
              f"NU_M = {float(NU_M)!r}", "", "",
-             "def values(nu, z, r, mu, closure):",
+             f"def values(nu, z, r, mu, closure, {bulk_default}):",
              '    """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``\n'
-             '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``)."""',
+             '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``).\n\n'
+             f'    {bulk}: 0 (the default) for the derived laws, 1 for the printed forms of (34), of the\n'
+             "    bracket of (37) (nu chi for nu^2 chi) and of its coefficient (0.1422 for 853/6000).\n    \"\"\"",
              "    chi, chi1, = closure.chi1(nu, z)",
-             "    return values_of(nu, z, r, mu, chi, chi1)", "", "",
-             "def values_of(nu, z, r, mu, chi, chi1):",
+             f"    return values_of(nu, z, r, mu, chi, chi1, {bulk})", "", "",
+             f"def values_of(nu, z, r, mu, chi, chi1, {bulk}):",
              '    """``values`` from chi and dchi/dnu given: arrays shaped like nu where they vary with it (all of\n'
              '    them, for every registered closure)."""']
     lines += vlines + [ret.format(", ".join(vouts)), "", ""]
-    lines += ["def coefficients(nu, z, r, mu, closure):",
-              '    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives."""',
+    lines += [f"def coefficients(nu, z, r, mu, closure, {bulk_default}):",
+              '    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives\n'
+              '    (the switches as in ``values``)."""',
               "    chi, chi1, chi2, = closure.chi2(nu, z)",
-              f"    {', '.join(S.VALUE_NAMES)} = values_of(nu, z, r, mu, chi, chi1)"]
+              f"    {', '.join(S.VALUE_NAMES)} = values_of(nu, z, r, mu, chi, chi1, {bulk})"]
     lines += dlines + [ret.format(", ".join(n if n in S.VALUE_NAMES else by_name[n] for n in S.COEFFICIENT_NAMES))]
     ir, imu = S.PARAM_NAMES.index("r"), S.PARAM_NAMES.index("mu")
+    from_p = ", ".join(f"p[{S.PARAM_NAMES.index(n)}]" for n in S.BULK_PARAM_NAMES)
     for fn, what_ in (("values", "the coefficients without derivatives"), ("coefficients", "all the coefficients")):
         lines += ["", "", f"def {fn}_at_phi(phi, p, closure):",
                   f'    """nu, z = 1 - nu/nu_m and {what_} at the state phi = ln(nu/(nu_m - nu)),\n'
-                  '    with r and mu taken from the parameter vector p (order ``PARAM_NAMES``)."""',
+                  f'    with r, mu and {bulk} taken from the parameter vector p (order ``PARAM_NAMES``)."""',
                   "    nu, z = NU_M * expit(phi), expit(-phi)",
-                  f"    return nu, z, {fn}(nu, z, p[{ir}], p[{imu}], closure)"]
+                  f"    return nu, z, {fn}(nu, z, p[{ir}], p[{imu}], closure, {from_p})"]
     return "\n".join(lines) + "\n"
 
 
@@ -512,7 +519,8 @@ def wall_module() -> str:
     lines.append(_tuple_function(
         "energy_flux(u, w, p)",
         '    """The fluctuation-energy flux into the flow at the wall per unit normal stress, q(0) = K/N of\n'
-        '    (50) as derived: tan(alpha) u - (3/2) C_w w; a 1-tuple."""',
+        '    (50): q_sign (tan(alpha) u - (3/2) C_w w), q_sign = 1 as derived from (14), -1 the sign (47), (50)\n'
+        '    print; a 1-tuple."""',
         [V.wall_flux.subs(Wl.u_w, sp.Symbol("u"))], "u, w").rstrip())
     del w
     for form in ("overburden", "height"):
@@ -523,6 +531,10 @@ def wall_module() -> str:
 
 
 def init_module() -> str:
+    params = tuple(name for name, _ in Rd.FORM_SWITCHES.values())
+    if params != tuple(s.name for s in S.FORM_PARAMS):
+        raise RuntimeError(f"readings.FORM_SWITCHES names {params}, the system's form parameters are "
+                           f"{tuple(s.name for s in S.FORM_PARAMS)}")
     b_read = {k: tuple(float(sp.N(c)) for c in v) for k, v in Wl.B_READINGS.items()}
     fric = {k: float(sp.N(v)) for k, v in Wl.WALL_FRICTION.items()}
     closures = {n: c.source for n, c in Cl.RADIAL_DISTRIBUTIONS.items()}
@@ -547,6 +559,11 @@ def init_module() -> str:
         "#: factor multiplying mu_w in the wall dissipation",
         f"WALL_FRICTION = {fric!r}",
         f"SWITCHES = {Rd.SWITCHES!r}",
+        "#: switch -> (parameter of the generated system, {value: number}) for the printed forms no reading sets",
+        f"FORM_SWITCHES = {Rd.FORM_SWITCHES!r}",
+        f"FORM_DEFAULTS = {Rd.FORM_DEFAULTS!r}",
+        "#: the form parameters the coefficient functions take besides (nu, z, r, mu), in order",
+        f"BULK_PARAM_NAMES = {S.BULK_PARAM_NAMES!r}",
         f"READINGS = {Rd.READINGS!r}",
         f"DEFAULT_READING = {Rd.DEFAULT_READING!r}",
         f"UNREADABLE_MISPRINTS = {Rd.UNREADABLE_MISPRINTS!r}",

@@ -26,6 +26,16 @@ alpha = sp.symbols("alpha", positive=True)         # inclination
 NU_M = sp.Rational(644, 1000)                      # nu_m of (6)
 ALPHA0 = sp.Rational(3908, 1000)                   # alpha_0 of (5)
 BETA0_COEF = sp.Rational(853, 10000)               # beta_0 / (rho_0 d) of (9)
+F3_PRINTED_COEF = sp.Rational(1422, 10000)         # the coefficient of F3 as (37) prints it
+
+# Selectors between the derived bulk laws and the computable forms (34), (37) print: 0 gives the
+# derived law, 1 the printed form (numbers of the generated code, see ``reduce_laws(switched=True)``)
+f0_mu = sp.Symbol("f0_mu", nonnegative=True)            # 1: 4 mu chi in P and F0, as (34) prints
+f3_nu = sp.Symbol("f3_nu", nonnegative=True)            # 1: nu chi for nu^2 chi in kappa's bracket, as (37)
+f3_rounded = sp.Symbol("f3_rounded", nonnegative=True)  # 1: F3's coefficient 0.1422 as (37) prints
+BULK_SWITCHES = (f0_mu, f3_nu, f3_rounded)
+#: the derived value of each selector
+BULK_DERIVED = {f0_mu: 0, f3_nu: 0, f3_rounded: 0}
 
 # dimensional quantities used only in the reduction
 rho0, d, g = sp.symbols("rho_0 d g", positive=True)
@@ -65,8 +75,22 @@ class Reduction:
 
 
 @lru_cache(maxsize=None)
-def reduce_laws() -> Reduction:
+def reduce_laws(switched: bool = False) -> Reduction:
     """Substitute (24) and (26) into the stated laws (4)-(12) and identify F0..F3.
+
+    ``switched=False`` (the default, what the report checks) reduces the laws as stated.
+    ``switched=True`` writes the three computable printed forms of the bulk as selectors
+    (``BULK_SWITCHES``, 0 = derived, 1 = printed), put into the laws they come from so that every
+    function derived from them follows:
+
+    * ``f0_mu``: the collisional pressure of (8) with 4 mu chi for 4 nu chi, which is what (34)
+      prints for F0 = P/(rho k); N = nu w^2 F0 (30) and F2, F3 (36), (37), whose printed forms
+      divide by F0, follow, i.e. eps and K are unchanged, N is the printed one;
+    * ``f3_nu``: the last term of kappa's bracket (12) nu chi (as (37) prints) for nu^2 chi;
+    * ``f3_rounded``: kappa's coefficient 0.1422/2 (F3's 0.1422 of (37)) for (5/6) 0.0853.
+
+    The last two change kappa of (12) itself, so the concentration-gradient part of the flux
+    (11), which carries the same kappa, follows them too.
 
     Steps, each done by SymPy:
 
@@ -90,7 +114,8 @@ def reduce_laws() -> Reduction:
     a0 = ALPHA0 * nu * (1 + r) * (1 - r + 2 * mu) / d
     eps = a0 * chi * k_loc ** sp.Rational(3, 2)
     # (8)-(10)
-    P = sp.Rational(1, 3) * rho * k_loc * (2 * (1 + 4 * nu * chi) + (1 + r) * (1 - r + 2 * mu))
+    coll = (1 - f0_mu) * nu + f0_mu * mu if switched else nu
+    P = sp.Rational(1, 3) * rho * k_loc * (2 * (1 + 4 * coll * chi) + (1 + r) * (1 - r + 2 * mu))
     beta0 = BETA0_COEF * rho0 * d
     f1 = 1 / chi + sp.Rational(32, 10) * nu + sp.Rational(1218, 100) * nu**2 * chi
     beta = beta0 * f1
@@ -99,8 +124,11 @@ def reduce_laws() -> Reduction:
     grad[0, 1] = du_dy
     tau = -P * sp.eye(3) + beta * sp.sqrt(k_loc) * (grad + grad.T)
     # (12), (11)
-    kappa = sp.Rational(5, 6) * beta0 * (1 + r**2) * (
-        1 / chi + sp.Rational(48, 10) * nu + sp.Rational(1212, 100) * nu**2 * chi)
+    last = nu * chi * ((1 - f3_nu) * nu + f3_nu) if switched else nu**2 * chi
+    kcoef = sp.Rational(5, 6) * beta0
+    if switched:
+        kcoef = (1 - f3_rounded) * kcoef + f3_rounded * F3_PRINTED_COEF / 2 * rho0 * d
+    kappa = kcoef * (1 + r**2) * (1 / chi + sp.Rational(48, 10) * nu + sp.Rational(1212, 100) * last)
     cg = (1 + r) * (1 - r + 2 * mu) * k_loc / (1 + r**2) * dnu_dy / nu
     Ky = -kappa * sp.sqrt(k_loc) * (dk_dy - cg)
     Ky_cg = kappa * sp.sqrt(k_loc) * cg

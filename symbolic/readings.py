@@ -1,4 +1,5 @@
-"""The named readings of the printed wall terms: which value each open switch takes, and why.
+"""The named readings of the printed wall terms: which value each open switch takes, and why; and the
+switches between the derived laws and the computable printed forms no reading sets.
 
 Three choices in the wall terms are open or misprinted in the paper (the grouping of B in
 (17), the length that multiplies B, the prefactor of G2); a fourth, the factor of mu_w in
@@ -13,17 +14,27 @@ from __future__ import annotations
 #: The switches a reading sets, in order.
 SWITCHES = ("b_reading", "b_length", "g2_prefactor", "wall_friction")
 
-#: Misprints no reading uses: each is impossible or contradicts the laws it comes from (the
-#: errata table of the derivation report).  ``printed`` keeps every other wall term as printed.
+#: Switches between a derived form and a printed one that contradicts it but can be computed.  No
+#: reading sets them: every reading (``printed`` too) takes the first, derived, value, and each is set
+#: on its own.  name -> (the parameter of the generated system, {value: its number}); the first
+#: value is the default.
+FORM_SWITCHES = {
+    "f0_collision": ("f0_mu", {"nu": 0.0, "mu": 1.0}),
+    "f3_bracket": ("f3_nu", {"nu2_chi": 0.0, "nu_chi": 1.0}),
+    "f3_coefficient": ("f3_rounded", {"derived": 0.0, "printed": 1.0}),
+    "wall_energy_sign": ("q_sign", {"derived": 1.0, "printed": -1.0}),
+    "shear_rate": ("shear_54", {"eq38": 0.0, "eq54": 1.0}),
+}
+#: name -> its default (derived) value
+FORM_DEFAULTS = {k: next(iter(v)) for k, (_, v) in FORM_SWITCHES.items()}
+
+#: Misprints no reading uses and no switch offers: each is impossible or a convention that
+#: contradicts the laws it comes from (the errata table of the derivation report).  ``printed``
+#: keeps every other wall term as printed; the computable printed forms of the bulk and of the
+#: wall's energy flux are the switches of ``FORM_SWITCHES``.
 UNREADABLE_MISPRINTS = (
-    ("(17) sin(theta)", "(1 + d_hat)/(1 + s_hat) exceeds 1 for every wall of the paper (1.43 for figure 3); "
-     "the geometry of figure 1 gives (1 + s_hat)/(1 + d_hat)"),
-    ("(47), (50) sign", "the printed sign puts the wall's energy flux against (14) and (33) "
-     "(printed/derived = -1); q(0) = tan(alpha) u_w - (3/2) C_w w is used"),
-    ("(34) F0", "4 mu chi for 4 nu chi contradicts (8); (8) is used"),
-    ("(37) F3", "nu chi for nu^2 chi contradicts (12); (12) is used, with 5/6 x 0.0853 x 2 = 853/6000 "
-     "exactly (0.1422 is its rounding)"),
-    ("(54)", "drops F0 of (38); (38) is used"),
+    ("(17) sin(theta)", "cannot be computed: (1 + d_hat)/(1 + s_hat) exceeds 1 for every wall of the paper "
+     "(1.43 for figure 3); the geometry of figure 1 gives (1 + s_hat)/(1 + d_hat)"),
     ("(25), (13) sign convention", "compressive-positive N, S and M = lambda.tau contradict the "
      "tensile-positive (7); N = -tau_yy, S = tau_xy, M = -lambda.tau are used"),
     ("(19), (20)", "t t + t t for the tangent projector t t + l l (not rotation-invariant about "
@@ -48,7 +59,8 @@ READINGS = {
         "kind": "as printed",
         "summary": "every wall term as printed: B = pi(1 + (5/8) nu chi)/(12 sqrt 2) read literally, "
                    "B sigma/sigma_0 as in (16) and (46), G2's prefactor sigma_0/sigma as in (46), 2 mu_w as "
-                   "in (15)",
+                   "in (15); the printed bulk forms (34), (37), (54) and the sign of (47)/(50) are switches of their own "
+                   "(FORM_SWITCHES), which it leaves derived",
         "exceptions": UNREADABLE_MISPRINTS,
     },
     "paper_fit": {

@@ -36,6 +36,15 @@ tan_a, cos_a, N0 = sp.symbols("tan_a cos_a N0", positive=True)
 G1, C_w, g2a, g2b = sp.symbols("G1 C_w g2a g2b", real=True)
 cg_flux = sp.Symbol("cg_flux", nonnegative=True)     # 1: keep the concentration-gradient flux of (11), 0: drop it
 b0, b1, b2 = Wl.b0, Wl.b1, Wl.b2
+# the switches between derived and computable printed forms (symbolic/readings.py, FORM_SWITCHES):
+# the bulk ones of constitutive.py, then the sign of the wall energy flux (1 derived, -1 as (47), (50)
+# print it) and the shear rate of the velocity (0: (38); 1: (54), which drops F0)
+f0_mu, f3_nu, f3_rounded = C.BULK_SWITCHES
+q_sign = sp.Symbol("q_sign", real=True)
+shear_54 = sp.Symbol("shear_54", nonnegative=True)
+FORM_PARAMS = (f0_mu, f3_nu, f3_rounded, q_sign, shear_54)
+#: the derived value of each form parameter
+FORM_DERIVED = {f0_mu: 0, f3_nu: 0, f3_rounded: 0, q_sign: 1, shear_54: 0}
 
 #: The one ordered tuple of state names per formulation.  Index 0 is the "other"
 #: coordinate (eta, or psi = ln N); indices 1-3 have the same meaning in both.
@@ -45,8 +54,10 @@ STATE_NAMES = {
 }
 INDEPENDENT = {"overburden": "x", "height": "eta"}
 #: Parameters of the generated system, in order.
-PARAM_NAMES = ("tan_a", "cos_a", "N0", "r", "mu", "G1", "C_w", "g2a", "g2b", "b0", "b1", "b2", "cg_flux")
-PARAMS = (tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2, cg_flux)
+PARAMS = (tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2, cg_flux) + FORM_PARAMS
+PARAM_NAMES = tuple(s.name for s in PARAMS)
+#: the parameters the coefficient functions take besides (nu, z, r, mu)
+BULK_PARAM_NAMES = tuple(s.name for s in C.BULK_SWITCHES)
 #: Outputs of the coefficient function, in order: the functions of nu the generated system,
 #: its Jacobian and the wall conditions are written in (:func:`build_factored`).
 COEFFICIENT_NAMES = ("chi", "F0", "F1", "F2", "F3", "k3", "G", "dG_dnu",
@@ -98,11 +109,21 @@ class System:
     wall_flux: sp.Expr           # K_w/N_w (derived (50))
 
 
-def _derive(G, Gp, F1, F2, K_law, d_phi, B_nu, tidy=lambda e: e):
+def _derive(G, Gp, F0, F1, F2, K_law, d_phi, B_nu, tidy=lambda e: e, switched=False):
     """The local relations, both systems, their Jacobians and the boundary conditions, from
     the functions of nu they are written in.
 
-    G = nu F0 (30), Gp = dG/dnu, F1, F2 (35), (36), the energy-flux law ``K_law`` (11) in
+    With ``switched`` the velocity rate and the wall energy flux carry the form parameters
+    ``shear_54`` and ``q_sign`` (their derived values 0 and 1 give the derived system):
+
+    * du/deta = S/(F1 w f), f = 1 - shear_54 + shear_54 F0: (38) for 0, (54) as printed for 1
+      (F0 dropped).  Only the velocity follows (54), as in §5's step (v); the production
+      S du/deta of the energy balance keeps (38), as (39) and (57) print it, and so does the
+      slip (49);
+    * q(0) = q_sign (tan(alpha) u_w - (3/2) C_w w): 1 as derived from (14), -1 the sign of (50)
+      as printed.
+
+    G = nu F0 (30), Gp = dG/dnu, F0, F1, F2 (34)-(36), the energy-flux law ``K_law`` (11) in
     (w, w_p = w', nu_p = nu', nu) and ``B_nu`` (17) are either the derived expressions
     (:func:`build_system`) or opaque symbols (:func:`build_factored`); ``d_phi`` is the
     matching derivative in phi.  The law must equal the energy flux q N.
@@ -127,7 +148,8 @@ def _derive(G, Gp, F1, F2, K_law, d_phi, B_nu, tidy=lambda e: e):
         if chk != 0:
             raise RuntimeError(f"local solve failed: residual {chk}")
     S = tan_a * N
-    u_eta = (S / (F1 * w)).subs(N, G * w**2)                # (31), S = tan(alpha) N
+    shear = 1 - shear_54 + shear_54 * F0 if switched else 1
+    u_eta = (S / (F1 * w * shear)).subs(N, G * w**2)        # (31), S = tan(alpha) N; (54) if shear_54
     prod = (S * S / (F1 * w)).subs(N, G * w**2)             # S du/deta
     eps = (N * w * F2).subs(N, G * w**2)                    # (32)
     psi_eta = -nu * cos_a / (G * w**2)                      # (27) / N
@@ -164,9 +186,9 @@ def _derive(G, Gp, F1, F2, K_law, d_phi, B_nu, tidy=lambda e: e):
     slip = slip.subs(Nh, G * w**2).subs({G1s: G1, G2s: g2a + g2b * B_nu, Wl.tan_a: tan_a})
     # K_w / N_w from the derived (50); check it is tan(alpha) u_w - (3/2) C_w w with the
     # derived C_w of (48), then use C_w as a parameter of the generated code
-    wall_flux = tan_a * Wl.u_w - sp.Rational(3, 2) * C_w * w
+    wall_flux = (q_sign if switched else 1) * (tan_a * Wl.u_w - sp.Rational(3, 2) * C_w * w)
     check = sp.simplify(Wd.K_wall_over_N.subs(Wl.tan_a, tan_a)
-                        - wall_flux.subs({C_w: Wd.C_w, w: C.W}))
+                        - wall_flux.subs({C_w: Wd.C_w, w: C.W, q_sign: 1}))
     if check != 0:
         raise RuntimeError(f"derived wall energy flux differs from its parametric form by {check}")
 
@@ -194,10 +216,11 @@ def _derive(G, Gp, F1, F2, K_law, d_phi, B_nu, tidy=lambda e: e):
 
 
 @lru_cache(maxsize=None)
-def build_system(cg_flux: bool = False) -> System:
+def build_system(cg_flux: bool = False, switched: bool = False) -> System:
     """Derive the system for one flux option (the paper's §4 drops the flux: ``cg_flux=False``),
-    written out in (nu, z, chi, chi', chi'')."""
-    red = C.reduce_laws()
+    written out in (nu, z, chi, chi', chi'').  ``switched`` writes the form parameters
+    (``FORM_PARAMS``) into it, as the generated system has them; without, the derived laws."""
+    red = C.reduce_laws(switched)
     F0, F1, F2, F3, k3 = red.F0, red.F1, red.F2, red.F3, red.k3
     G = nu * F0
     Gp = d_dnu(G)
@@ -206,7 +229,7 @@ def build_system(cg_flux: bool = False) -> System:
     nup, wp = sp.symbols("nu_p w_p")
     K_law = red.K_hat if cg_flux else red.K_hat - red.K_cg
     K_law = K_law.subs({C.W: w, C.DW: wp, C.DNU: nup})
-    d = _derive(G, Gp, F1, F2, K_law, d_dphi, Wl.B_of_nu())
+    d = _derive(G, Gp, F0, F1, F2, K_law, d_dphi, Wl.B_of_nu(), switched=switched)
     return System(cg_flux=cg_flux, coefficients=coeffs, **d)
 
 
@@ -240,7 +263,7 @@ class Factored:
     with G, dG/dnu, F1, F2, k3, k_cg, chi (and, in the Jacobians, their nu-derivatives) left
     as symbols, and the flux option as the parameter ``cg_flux`` (0 or 1) multiplying the
     concentration-gradient term: one system serves both options, and each coefficient is
-    evaluated once per node.  Substituting ``definitions`` gives :func:`build_system` again.
+    evaluated once per node.  Substituting ``definitions`` gives ``build_system(switched=True)`` again.
     """
 
     definitions: dict            # name -> expression, order COEFFICIENT_NAMES
@@ -254,8 +277,9 @@ class Factored:
 
 @lru_cache(maxsize=None)
 def build_factored() -> Factored:
-    """Derive the model in terms of the coefficient functions (both flux options at once)."""
-    red = C.reduce_laws()
+    """Derive the model in terms of the coefficient functions (both flux options at once), with the
+    form parameters (``FORM_PARAMS``) of every switch between a derived and a printed form."""
+    red = C.reduce_laws(switched=True)
     c = COEFFICIENT_SYMBOLS
     F0, F1, F2, F3 = red.F0, red.F1, red.F2, red.F3
     G = nu * F0
@@ -274,7 +298,8 @@ def build_factored() -> Factored:
     nup, wp = sp.symbols("nu_p w_p")
     K_law = -c["k3"] * w**2 * wp + cg_flux * c["k_cg"] * w**3 * nup
     B_nu = Wl.B_of_nu()
-    d = _derive(c["G"], c["dG_dnu"], c["F1"], c["F2"], K_law, factored_d_phi, B_nu, tidy=sp.factor)
+    d = _derive(c["G"], c["dG_dnu"], c["F0"], c["F1"], c["F2"], K_law, factored_d_phi, B_nu, tidy=sp.factor,
+                switched=True)
     return Factored(definitions=definitions, **d)
 
 

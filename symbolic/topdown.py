@@ -177,7 +177,8 @@ def top_series() -> TopSeries:
     * d ln w/ds -> beta = cg kcg_nu_0/(2 cg kcg_nu_0 + k3_0) as N -> 0 (Q N -> 0);
     * dQ/ds = -Q (1 + d ln w/ds) - (N/(nu cos)) (G tan^2/F1 - F2) gives Q ~ q1 N with
       q1 = -(F0_0 tan^2/F1_0 - F2_nu_0)/((2 + beta) cos);
-    * dU/ds = N w G tan/(nu cos F1) gives U ~ u1 w_top N^(1+beta), u1 = F0_0 tan/((1 + beta) F1_0 cos);
+    * dU/ds = N w G tan/(nu cos F1 f) gives U ~ u1 w_top N^(1+beta), u1 = F0_0 tan/((1 + beta) F1_0 cos f0),
+      with f = 1 - shear_54 + shear_54 F0 the shear-rate switch ((38): 1; (54): F0) and f0 its dilute limit;
     * without the flux, d ln w/ds = Q N/(F3 nu cos) ~ q1 N^2 F0_0/k3_0/cos gives w2 = q1 F0_0/(2 k3_0 cos).
 
     The other solution of the Q equation behaves like 1/N (a flux that does not vanish at the
@@ -189,7 +190,7 @@ def top_series() -> TopSeries:
     cg, tan_a, cos_a = S.cg_flux, S.tan_a, S.cos_a
     beta = cg * kc / (2 * cg * kc + k30)
     q1 = -(F0_0 * tan_a**2 / F1_0 - F2n) / ((2 + beta) * cos_a)
-    u1 = F0_0 * tan_a / ((1 + beta) * F1_0 * cos_a)
+    u1 = F0_0 * tan_a / ((1 + beta) * F1_0 * cos_a * (1 - S.shear_54 + S.shear_54 * F0_0))
     w2 = q1 * F0_0 / (2 * k30 * cos_a)
     # check beta and q1 against the top-down system: its rates with the dilute coefficients,
     # Q = q1 N, at nu = epsilon -> 0 and then N -> 0

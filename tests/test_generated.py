@@ -271,8 +271,8 @@ class Reference:
         self.fns = {}
         order = ("nu_eta", "w_eta", "u_eta", "q_eta", "psi_eta", "production", "dissipation")
         w = sp.Symbol("w", positive=True)
-        defs = S.build_factored().definitions
-        self._add("coefficients", (C.r, C.mu), [defs[n] for n in gen.COEFFICIENT_NAMES])
+        defs = S.build_factored().definitions      # with the bulk form switches at their derived values
+        self._add("coefficients", (C.r, C.mu), [defs[n].subs(S.FORM_DERIVED) for n in gen.COEFFICIENT_NAMES])
         self._add("local", (w, S.q) + S.PARAMS, [V.local[k] for k in order])
         indep = {"overburden": S.x, "height": S.eta_s}
         states = {"overburden": (S.eta, S.u, S.phi, S.q), "height": (S.psi, S.u, S.phi, S.q)}
@@ -334,9 +334,14 @@ def reference(name) -> Reference:
 # ---------------------------------------------------------------------------
 # random points
 # ---------------------------------------------------------------------------
-def random_params(rng, cg_flux=False):
-    """A parameter vector p (order PARAM_NAMES) with physically built wall constants and the
-    flux option ``cg_flux``."""
+#: the numbers of the form switches (``_generated.FORM_SWITCHES``): every one derived, or every one printed
+FORMS_DERIVED = tuple(v[gen.FORM_DEFAULTS[n]] for n, (_, v) in gen.FORM_SWITCHES.items())
+FORMS_PRINTED = tuple(v[[k for k in v if k != gen.FORM_DEFAULTS[n]][0]] for n, (_, v) in gen.FORM_SWITCHES.items())
+
+
+def random_params(rng, cg_flux=False, forms=FORMS_DERIVED):
+    """A parameter vector p (order PARAM_NAMES) with physically built wall constants, the
+    flux option ``cg_flux`` and the form switches' numbers ``forms``."""
     tan_a = rng.uniform(0.2, 0.9)
     cos_a = 1.0 / np.sqrt(1.0 + tan_a**2)
     N0 = rng.uniform(0.5, 40.0)
@@ -348,7 +353,7 @@ def random_params(rng, cg_flux=False):
     _, G1, C_w, g2a, g2b = gen_wall.wall_constants(s_hat, d_hat, rng.uniform(0.5, 1.0), rng.uniform(0, 0.5),
                                                    f_w, float(rng.integers(2)), float(rng.integers(2)))
     b0, b1, b2 = list(gen.B_READINGS.values())[rng.integers(len(gen.B_READINGS))]
-    p = np.array([tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2, float(cg_flux)], dtype=float)
+    p = np.array([tan_a, cos_a, N0, r, mu, G1, C_w, g2a, g2b, b0, b1, b2, float(cg_flux), *forms], dtype=float)
     assert len(p) == len(gen.PARAM_NAMES)
     return p
 
@@ -576,16 +581,18 @@ def central_differences(f, y, scale):
     return np.stack(cols, axis=1)
 
 
+@pytest.mark.parametrize("forms", ["derived", "printed"])
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("name", VARIANT_NAMES)
-def test_jacobians_match_finite_differences(name, form, rng):
+def test_jacobians_match_finite_differences(name, form, forms, rng):
     """d rhs/d y at random states, then d bc/d (ya, yb) at random end states, against central
-    differences of the generated rhs and bc."""
+    differences of the generated rhs and bc; with every form switch derived, and every one printed."""
     mod = _module(name)
+    fv = FORMS_DERIVED if forms == "derived" else FORMS_PRINTED
     checks = []           # (analytic, finite differences, column scales, label)
     rhs, jac = getattr(mod, f"rhs_{form}"), getattr(mod, f"jac_{form}")
     for _ in range(3):
-        p = random_params(rng, mod.cg_flux)
+        p = random_params(rng, mod.cg_flux, fv)
         t, y = random_states(rng, form, 6)
         scale = np.maximum(1.0, np.abs(y))           # (4, m)
         J, J_fd = jac(t, y, p), central_differences(lambda yy: rhs(t, yy, p), y, scale)
@@ -593,7 +600,7 @@ def test_jacobians_match_finite_differences(name, form, rng):
                    for k in range(y.shape[1])]
     bc, bc_jac = getattr(mod, f"bc_{form}"), getattr(mod, f"bc_jac_{form}")
     for _ in range(6):
-        p = random_params(rng, mod.cg_flux)
+        p = random_params(rng, mod.cg_flux, fv)
         y = np.concatenate([random_states(rng, form, 1)[1][:, 0], random_states(rng, form, 1)[1][:, 0]])
         scale = np.maximum(1.0, np.abs(y))
         J = np.hstack(bc_jac(y[:4], y[4:], p))
@@ -603,8 +610,9 @@ def test_jacobians_match_finite_differences(name, form, rng):
         assert_jacobian(J, J_fd, scale, label)
 
 
+@pytest.mark.parametrize("forms", ["derived", "printed"])
 @pytest.mark.parametrize("name", VARIANT_NAMES)
-def test_coefficient_derivatives_match_finite_differences(name, rng):
+def test_coefficient_derivatives_match_finite_differences(name, forms, rng):
     """Each nu-derivative among the coefficients against central differences of its function.
 
     Mixed norm: |FD - d| <= 1e-6 (|d| + |F|/l), l = min(nu, nu_m - nu) the distance to
@@ -620,8 +628,10 @@ def test_coefficient_derivatives_match_finite_differences(name, rng):
     for _ in range(2):
         r, mu = rng.uniform(0.5, 1.0), rng.uniform(0.0, 0.5)
 
+        bulk = (0.0, 0.0, 0.0) if forms == "derived" else (1.0, 1.0, 1.0)
+
         def coef(n):
-            return dict(zip(names, mod.coefficients(n, 1.0 - n / NU_M, r, mu)))
+            return dict(zip(names, mod.coefficients(n, 1.0 - n / NU_M, r, mu, **dict(zip(gen.BULK_PARAM_NAMES, bulk)))))
 
         c, cp, cm = coef(nu), coef(nu + h), coef(nu - h)
         for f, df in pairs:

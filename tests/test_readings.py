@@ -41,8 +41,13 @@ def test_each_preset_resolves_as_listed(name):
 def test_only_printed_lists_the_misprints_it_does_not_use():
     assert READINGS["printed"].exceptions == UNREADABLE_MISPRINTS
     eqs = " ".join(e for e, _ in UNREADABLE_MISPRINTS)
-    for eq in ("(17)", "(50)", "(34)", "(37)", "(54)"):
-        assert eq in eqs
+    assert "(17)" in eqs
+    # the computable printed forms are switches now (FORM_SWITCHES), no longer misprints left unused
+    from bvp_chute.model import MEANINGS
+    printed_forms = " ".join(v for k in ("f0_collision", "f3_bracket", "f3_coefficient", "wall_energy_sign",
+                                         "shear_rate") for v in MEANINGS[k].values())
+    for eq in ("(50)", "(34)", "(37)", "(54)"):
+        assert eq not in eqs and eq in printed_forms
     assert READINGS["paper_fit"].kind == "calibration" and "not a derivation" in READINGS["paper_fit"].summary
 
 

@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: eab2e5087d558bb9c68d45b1a933149ddec5c6906a7c7b9bfad81091b1c03d3e
+# INPUT_HASH: 392203f8e906ce4ee2eb3c6fb0cfdff62b398f2d5b15deb4480e25c03a15a6ef
 
 import numpy
 

@@ -5,71 +5,88 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: a96ac869407984d5ab87ce0e35b46e50f316d0da3c28e4b725b846f21f548d4a
+# INPUT_HASH: 4f212cc79aa920affc88376f0e3c0e15445700de6497a217e0dab4b8734148a2
 
 from scipy.special import expit
 
 NU_M = 0.644
 
 
-def values(nu, z, r, mu, closure):
+def values(nu, z, r, mu, closure, f0_mu=0.0, f3_nu=0.0, f3_rounded=0.0):
     """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``
-    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``)."""
+    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``).
+
+    f0_mu, f3_nu, f3_rounded: 0 (the default) for the derived laws, 1 for the printed forms of (34), of the
+    bracket of (37) (nu chi for nu^2 chi) and of its coefficient (0.1422 for 853/6000).
+    """
     chi, chi1, = closure.chi1(nu, z)
-    return values_of(nu, z, r, mu, chi, chi1)
+    return values_of(nu, z, r, mu, chi, chi1, f0_mu, f3_nu, f3_rounded)
 
 
-def values_of(nu, z, r, mu, chi, chi1):
+def values_of(nu, z, r, mu, chi, chi1, f0_mu, f3_nu, f3_rounded):
     """``values`` from chi and dchi/dnu given: arrays shaped like nu where they vary with it (all of
     them, for every registered closure)."""
-    t0 = chi*nu
-    t1 = (r + 1)*(2*mu - r + 1)
-    t2 = t1 + 2
-    t3 = 8*t0 + t2
-    t4 = chi**(-1.0)
-    t5 = t3**(-1.0)
-    t6 = nu**(-1.0)
-    t7 = t4*(r**2 + 1)*(3*t0*(101*t0 + 40) + 25)
-    t8 = nu**2
-    return (chi, (1/3)*t3, (853/500000)*t4*(t0*(609*t0 + 160) + 50), (2931/250)*t0*t1*t5, (853/50000)*t5*t6*t7, (853/150000)*t7, (1/3)*nu*t3, (8/3)*chi1*t8 + (16/3)*t0 + (1/3)*t2, (853/300000)*t1*t4*t6*(303*chi**2*t8 + 120*t0 + 25),)
+    t0 = (r + 1)*(2*mu - r + 1)
+    t1 = nu*(f0_mu - 1)
+    t2 = f0_mu*mu - t1
+    t3 = 8*chi
+    t4 = t0 + t2*t3 + 2
+    t5 = chi**(-1.0)
+    t6 = chi*nu
+    t7 = t4**(-1.0)
+    t8 = nu**(-1.0)
+    t9 = t5*(f3_rounded + 4265)
+    t10 = t9*(r**2 + 1)*(3*t6*(101*chi*(f3_nu - nu*(f3_nu - 1)) + 40) + 25)
+    t11 = 303*chi**2
+    t12 = nu**2*t11
+    return (chi, (1/3)*t4, (853/500000)*t5*(t6*(609*t6 + 160) + 50), (2931/250)*t0*t6*t7, (1/250000)*t10*t7*t8, (1/750000)*t10, (1/3)*nu*t4, (8/3)*chi1*nu*t2 - 1/3*t1*t3 + (1/3)*t4, (1/1500000)*t0*t8*t9*(f3_nu*nu*t11 - f3_nu*t12 + t12 + 120*t6 + 25),)
 
 
-def coefficients(nu, z, r, mu, closure):
-    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives."""
+def coefficients(nu, z, r, mu, closure, f0_mu=0.0, f3_nu=0.0, f3_rounded=0.0):
+    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives
+    (the switches as in ``values``)."""
     chi, chi1, chi2, = closure.chi2(nu, z)
-    chi, F0, F1, F2, F3, k3, G, dG_dnu, k_cg = values_of(nu, z, r, mu, chi, chi1)
-    t0 = chi1*nu
-    t1 = chi*nu
-    t2 = 609*t1
-    t3 = chi**(-1.0)
-    t4 = chi1*t3
-    t5 = 8*t1
-    t6 = r + 1
-    t7 = 2*mu - r + 1
-    t8 = t6*t7
-    t9 = (t5 + t8 + 2)**(-1.0)
-    t10 = chi**2
-    t11 = 8*t9
-    t12 = nu**(-1.0)
-    t13 = 101*t1
-    t14 = t13 + 20
-    t15 = nu**2
-    t16 = t15**(-1.0)
-    t17 = 3*t1*(t13 + 40) + 25
-    t18 = 606*t1 + 120
-    t19 = t3*(120*t1 + 303*t10*t15 + 25)
-    return (chi, F0, F1, F2, F3, k3, G, dG_dnu, (8/3)*chi + (8/3)*t0, (519477/250000)*t1 + (853/500000)*t4*(2*nu*(t2 + 80) - t3*(t1*(t2 + 160) + 50)) + 853/3125, (2931/250)*t8*t9*(chi - nu*t10*t11 - t0*(t5*t9 - 1)), (853/50000)*t9*(r**2 + 1)*(-t11*t12*t17 + 6*t12*t14 - t16*t17*t3 - t4*(t12*t17*t3 + 8*t17*t9 - t18)), chi1, (16/3)*chi + (8/3)*chi2*t15 + (32/3)*t0, k_cg, (853/300000)*t6*(6*t12*t14*t7 - t16*t19*t7 + t4*t7*(-t12*t19 + t18)),)
+    chi, F0, F1, F2, F3, k3, G, dG_dnu, k_cg = values_of(nu, z, r, mu, chi, chi1, f0_mu, f3_nu, f3_rounded)
+    t0 = f0_mu - 1
+    t1 = chi*t0
+    t2 = f0_mu*mu
+    t3 = nu*t0
+    t4 = t2 - t3
+    t5 = chi*nu
+    t6 = 609*t5
+    t7 = chi**(-1.0)
+    t8 = chi1*t7
+    t9 = (r + 1)*(2*mu - r + 1)
+    t10 = 8*chi*t4
+    t11 = (t10 + t9 + 2)**(-1.0)
+    t12 = chi**2
+    t13 = f3_rounded + 4265
+    t14 = f3_nu - 1
+    t15 = chi*(f3_nu - nu*t14)
+    t16 = 101*t15 + 40
+    t17 = nu**(-1.0)
+    t18 = 3*t17
+    t19 = nu**2
+    t20 = t19**(-1.0)
+    t21 = 3*t16*t5 + 25
+    t22 = chi*f3_nu
+    t23 = 202*t5
+    t24 = 303*t12
+    t25 = t19*t24
+    t26 = t7*(f3_nu*nu*t24 - f3_nu*t25 + t25 + 120*t5 + 25)
+    t27 = 606*t5
+    return (chi, F0, F1, F2, F3, k3, G, dG_dnu, (8/3)*chi1*t4 - 8/3*t1, (519477/250000)*t5 + (853/500000)*t8*(2*nu*(t6 + 80) - t7*(t5*(t6 + 160) + 50)) + 853/3125, (2931/250)*t11*t9*(chi - chi1*nu*(t10*t11 - 1) + 8*t11*t12*t3), (1/250000)*t11*t13*(r**2 + 1)*(8*t0*t11*t17*t21 - t18*(101*chi*nu*t14 - t16) - t20*t21*t7 - t8*(8*t11*t17*t21*t4 - 606*t15 + t17*t21*t7 - 120)), chi1, -8/3*chi1*t3 + (8/3)*chi1*t4 + (8/3)*chi1*(t2 - 2*t3) + (8/3)*chi2*nu*t4 - 16/3*t1, k_cg, (1/1500000)*t13*t9*(t18*(-f3_nu*t23 + 101*t22 + t23 + 40) - t20*t26 + t8*(-f3_nu*t27 - t17*t26 + 606*t22 + t27 + 120)),)
 
 
 def values_at_phi(phi, p, closure):
     """nu, z = 1 - nu/nu_m and the coefficients without derivatives at the state phi = ln(nu/(nu_m - nu)),
-    with r and mu taken from the parameter vector p (order ``PARAM_NAMES``)."""
+    with r, mu and f0_mu, f3_nu, f3_rounded taken from the parameter vector p (order ``PARAM_NAMES``)."""
     nu, z = NU_M * expit(phi), expit(-phi)
-    return nu, z, values(nu, z, p[3], p[4], closure)
+    return nu, z, values(nu, z, p[3], p[4], closure, p[13], p[14], p[15])
 
 
 def coefficients_at_phi(phi, p, closure):
     """nu, z = 1 - nu/nu_m and all the coefficients at the state phi = ln(nu/(nu_m - nu)),
-    with r and mu taken from the parameter vector p (order ``PARAM_NAMES``)."""
+    with r, mu and f0_mu, f3_nu, f3_rounded taken from the parameter vector p (order ``PARAM_NAMES``)."""
     nu, z = NU_M * expit(phi), expit(-phi)
-    return nu, z, coefficients(nu, z, p[3], p[4], closure)
+    return nu, z, coefficients(nu, z, p[3], p[4], closure, p[13], p[14], p[15])

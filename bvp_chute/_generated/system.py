@@ -5,7 +5,7 @@ and their Jacobians, written in the coefficients of ``coefficients.py`` (each ev
 node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),
 as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: b3f753d51f7fcabb51021515b743f6fd8e06678277d54afa38e959a450b0510f
+# INPUT_HASH: 3642de52a64170a09b8e93c64835cbfd6be0d0c9d22907a64ea740918c691fca
 
 import numpy
 
@@ -17,8 +17,8 @@ def local_rates(nu, z, w, q, p, closure):
 
     From (27)-(33) with S = tan(alpha) N (52) and N = nu w^2 F0 (30).
     """
-    tan_a, cos_a, _, r, mu, _, _, _, _, _, _, _, cg_flux = p
-    _, _, F1, F2, _, k3, G, dG_dnu, k_cg = values(nu, z, r, mu, closure)
+    tan_a, cos_a, _, r, mu, _, _, _, _, _, _, _, cg_flux, f0_mu, f3_nu, f3_rounded, _, shear_54 = p
+    _, F0, F1, F2, _, k3, G, dG_dnu, k_cg = values(nu, z, r, mu, closure, f0_mu, f3_nu, f3_rounded)
     t0 = w**(-2.0)
     t1 = cg_flux*k_cg
     t2 = (2*G*t1 + dG_dnu*k3)**(-1.0)
@@ -31,7 +31,7 @@ def local_rates(nu, z, w, q, p, closure):
     t9 = t4*t7*tan_a**2
     t10 = t0/G
     shape = numpy.broadcast(nu, z, w, q).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (t0*t2*(-k3*t3 + 2*t4*t5), -t2*(G*dG_dnu*t5 + t1*t3)/w, G*t6*tan_a*w, t10*t6*(F1*q*t3 - F1*t8 + t9), -t10*t3, t6*t9, t8,))
+    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (t0*t2*(-k3*t3 + 2*t4*t5), -t2*(G*dG_dnu*t5 + t1*t3)/w, G*t6*tan_a*w/(F0*shear_54 - shear_54 + 1), t10*t6*(F1*q*t3 - F1*t8 + t9), -t10*t3, t6*t9, t8,))
 
 
 def rhs_overburden(x, y, p, closure):
@@ -41,8 +41,8 @@ def rhs_overburden(x, y, p, closure):
     surface N -> 0 is x -> infinity, truncated at X.  deta/dx = -1/(dpsi/deta) scales each rate.
     """
     _, _, phi, q = y
-    tan_a, cos_a, N0, _, _, _, _, _, _, _, _, _, cg_flux = p
-    nu, z, (_, _, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
+    tan_a, cos_a, N0, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, shear_54 = p
+    nu, z, (_, F0, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
     t0 = numpy.exp(-x)
     t1 = cos_a**(-1.0)
     t2 = t1/nu
@@ -54,7 +54,7 @@ def rhs_overburden(x, y, p, closure):
     shape = numpy.broadcast(x, phi).shape
     out = numpy.empty((4,) + shape)
     out[0] = N0*t0*t2
-    out[1] = t5*t6*tan_a
+    out[1] = t5*t6*tan_a/(F0*shear_54 - shear_54 + 1)
     out[2] = G*t1*(2*G**(3/2)*numpy.sqrt(N0)*q*numpy.sqrt(t0) - k3*t7)/(nu**2*z*(2*G*cg_flux*k_cg + dG_dnu*k3))
     out[3] = t6*(-F1*F2*t4/t3 + F1*q*t7 + t5*tan_a**2)
     return out
@@ -63,48 +63,49 @@ def rhs_overburden(x, y, p, closure):
 def jac_overburden(x, y, p, closure):
     """Jacobian d rhs_overburden/d y, shape (4, 4, m); eta and u do not enter (zero columns)."""
     _, _, phi, q = y
-    tan_a, cos_a, N0, _, _, _, _, _, _, _, _, _, cg_flux = p
-    nu, z, (_, _, F1, F2, F3, k3, G, dG_dnu, _, dF1_dnu, dF2_dnu, dF3_dnu, _, d2G_dnu2, k_cg, dk_cg_dnu) = coefficients_at_phi(phi, p, closure)
+    tan_a, cos_a, N0, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, shear_54 = p
+    nu, z, (_, F0, F1, F2, F3, k3, G, dG_dnu, dF0_dnu, dF1_dnu, dF2_dnu, dF3_dnu, _, d2G_dnu2, k_cg, dk_cg_dnu) = coefficients_at_phi(phi, p, closure)
     t0 = numpy.exp(-x)
     t1 = nu**(-1.0)
     t2 = cos_a**(-1.0)
     t3 = t1*t2
-    t4 = numpy.sqrt(G)
-    t5 = t4**(-1.0)
-    t6 = F1**(-1.0)
-    t7 = dF1_dnu*t6
-    t8 = N0**(3/2)
-    t9 = t0**(3/2)
-    t10 = t8*t9
-    t11 = 2*G
-    t12 = cg_flux*k_cg*t11
-    t13 = (dG_dnu*k3 + t12)**(-1.0)
-    t14 = G*t1
-    t15 = k3*t14
-    t16 = nu**(-2.0)
-    t17 = cos_a*nu
-    t18 = k3*t17
-    t19 = numpy.sqrt(N0)
-    t20 = numpy.sqrt(t0)
-    t21 = 2*t19*t20
-    t22 = G**(3/2)
-    t23 = q*t21*t22 - t18
-    t24 = t2*t23
-    t25 = z**(-1.0)
-    t26 = t13*t23
-    t27 = dG_dnu*t3
-    t28 = t10*t5
-    t29 = tan_a**2
-    t30 = F1*F2
-    t31 = q*t17
-    t32 = t6*(F1*t31 + t10*t29*t4 - t28*t30)
+    t4 = (F0*shear_54 - shear_54 + 1)**(-1.0)
+    t5 = numpy.sqrt(G)
+    t6 = t5**(-1.0)
+    t7 = F1**(-1.0)
+    t8 = dF1_dnu*t7
+    t9 = N0**(3/2)
+    t10 = t0**(3/2)
+    t11 = t10*t9
+    t12 = 2*G
+    t13 = cg_flux*k_cg*t12
+    t14 = (dG_dnu*k3 + t13)**(-1.0)
+    t15 = G*t1
+    t16 = k3*t15
+    t17 = nu**(-2.0)
+    t18 = cos_a*nu
+    t19 = k3*t18
+    t20 = numpy.sqrt(N0)
+    t21 = numpy.sqrt(t0)
+    t22 = 2*t20*t21
+    t23 = G**(3/2)
+    t24 = q*t22*t23 - t19
+    t25 = t2*t24
+    t26 = z**(-1.0)
+    t27 = t14*t24
+    t28 = dG_dnu*t3
+    t29 = t11*t6
+    t30 = tan_a**2
+    t31 = F1*F2
+    t32 = q*t18
+    t33 = t7*(F1*t32 + t11*t30*t5 - t29*t31)
     shape = numpy.broadcast(x, phi).shape
     out = numpy.zeros((4, 4) + shape)
     out[0, 2] = -N0*t0*t3*z
-    out[1, 2] = -t10*t2*t6*tan_a*z*(-1/2*dG_dnu*t5 + t1*t4 + t4*t7)
-    out[2, 2] = -t13*(2*G**2*cg_flux*dk_cg_dnu*t26*t3 + G*(F3*dG_dnu + G*dF3_dnu)*(t26*t27 + 1) + d2G_dnu2*t15*t2*t26 + t11*t16*t24 - 250/161*t14*t24*t25 + t15 - t27*(5*q*t19*t20*t22 - t12*t26 - t18))
-    out[2, 3] = G**(5/2)*t13*t16*t2*t21*t25
-    out[3, 2] = z*(-dF2_dnu*t2*t28 + (1/2)*dG_dnu*t2*t5*t6*t8*t9*(t29 + t30/G) + q - t2*t7*(F2*t28 - t31 + t32) - t3*t32)
+    out[1, 2] = -t11*t2*t4*t7*tan_a*z*(dF0_dnu*shear_54*t4*t5 - 1/2*dG_dnu*t6 + t1*t5 + t5*t8)
+    out[2, 2] = -t14*(2*G**2*cg_flux*dk_cg_dnu*t27*t3 + G*(F3*dG_dnu + G*dF3_dnu)*(t27*t28 + 1) + d2G_dnu2*t16*t2*t27 + t12*t17*t25 - 250/161*t15*t25*t26 + t16 - t28*(5*q*t20*t21*t23 - t13*t27 - t19))
+    out[2, 3] = G**(5/2)*t14*t17*t2*t22*t26
+    out[3, 2] = z*(-dF2_dnu*t2*t29 + (1/2)*dG_dnu*t10*t2*t6*t7*t9*(t30 + t31/G) + q - t2*t8*(F2*t29 - t32 + t33) - t3*t33)
     out[3, 3] = 1
     return out
 
@@ -113,8 +114,8 @@ def rhs_height(eta, y, p, closure):
     """d/deta of the height states (psi = ln N, u, phi, q), with w = (exp(psi)/G(nu))^(1/2) by (30);
     y is (4, m), returns (4, m)."""
     psi, _, phi, q = y
-    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux = p
-    nu, z, (_, _, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
+    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, shear_54 = p
+    nu, z, (_, F0, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
     t0 = numpy.exp(-psi)
     t1 = cos_a*nu
     t2 = F1**(-1.0)
@@ -124,7 +125,7 @@ def rhs_height(eta, y, p, closure):
     shape = numpy.broadcast(eta, phi).shape
     out = numpy.empty((4,) + shape)
     out[0] = -t0*t1
-    out[1] = t2*t3*t4*tan_a
+    out[1] = t2*t3*t4*tan_a/(F0*shear_54 - shear_54 + 1)
     out[2] = G*t0*(2*G**(3/2)*q*t4 - k3*t1)/(nu*z*(2*G*cg_flux*k_cg + dG_dnu*k3))
     out[3] = t0*t2*(-F1*F2*t5/t3 + F1*q*t1 + t3*t5*tan_a**2)
     return out
@@ -136,55 +137,57 @@ def jac_height(eta, y, p, closure):
     psi enters through N = exp(psi) and w; u does not enter (a zero column).
     """
     psi, _, phi, q = y
-    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux = p
-    nu, z, (_, _, F1, F2, F3, k3, G, dG_dnu, _, dF1_dnu, dF2_dnu, dF3_dnu, _, d2G_dnu2, k_cg, dk_cg_dnu) = coefficients_at_phi(phi, p, closure)
+    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, shear_54 = p
+    nu, z, (_, F0, F1, F2, F3, k3, G, dG_dnu, dF0_dnu, dF1_dnu, dF2_dnu, dF3_dnu, _, d2G_dnu2, k_cg, dk_cg_dnu) = coefficients_at_phi(phi, p, closure)
     t0 = numpy.exp(-psi)
     t1 = cos_a*nu
     t2 = t0*t1
     t3 = numpy.sqrt(G)
-    t4 = F1**(-1.0)
-    t5 = (1/2)*psi
-    t6 = numpy.exp(t5)
-    t7 = t4*t6
-    t8 = t7*tan_a
-    t9 = t3**(-1.0)
-    t10 = (1/2)*dG_dnu*t9
-    t11 = dF1_dnu*t4
-    t12 = nu*z
-    t13 = G**(5/2)
-    t14 = numpy.exp(-t5)
-    t15 = q*t14
-    t16 = G**(3/2)
-    t17 = -k3*t1 + 2*q*t16*t6
-    t18 = t0*t17
-    t19 = G*t18
-    t20 = 2*cg_flux
-    t21 = k_cg*t20
-    t22 = (G*t21 + dG_dnu*k3)**(-1.0)
-    t23 = nu**(-1.0)
-    t24 = t23/z
-    t25 = t22*t24
-    t26 = cos_a*t0
-    t27 = k3*t23
-    t28 = t19*t22
-    t29 = dG_dnu*t23
-    t30 = F2*t9
-    t31 = F1*t30
-    t32 = tan_a**2
-    t33 = t3*t32
-    t34 = q*t1
-    t35 = numpy.exp((3/2)*psi)
-    t36 = F1*t34 - t31*t35 + t33*t35
+    t4 = (F0*shear_54 - shear_54 + 1)**(-1.0)
+    t5 = t3*t4
+    t6 = F1**(-1.0)
+    t7 = (1/2)*psi
+    t8 = numpy.exp(t7)
+    t9 = t6*t8
+    t10 = t9*tan_a
+    t11 = t3**(-1.0)
+    t12 = (1/2)*dG_dnu*t11
+    t13 = dF1_dnu*t6
+    t14 = nu*z
+    t15 = G**(5/2)
+    t16 = numpy.exp(-t7)
+    t17 = q*t16
+    t18 = G**(3/2)
+    t19 = -k3*t1 + 2*q*t18*t8
+    t20 = t0*t19
+    t21 = G*t20
+    t22 = 2*cg_flux
+    t23 = k_cg*t22
+    t24 = (G*t23 + dG_dnu*k3)**(-1.0)
+    t25 = nu**(-1.0)
+    t26 = t25/z
+    t27 = t24*t26
+    t28 = cos_a*t0
+    t29 = k3*t25
+    t30 = t21*t24
+    t31 = dG_dnu*t25
+    t32 = F2*t11
+    t33 = F1*t32
+    t34 = tan_a**2
+    t35 = t3*t34
+    t36 = q*t1
+    t37 = numpy.exp((3/2)*psi)
+    t38 = F1*t36 - t33*t37 + t35*t37
     shape = numpy.broadcast(eta, phi).shape
     out = numpy.zeros((4, 4) + shape)
     out[0, 0] = t2
     out[0, 2] = -t2*z
-    out[1, 0] = (1/2)*t3*t8
-    out[1, 2] = t12*t8*(t10 - t11*t3)
-    out[2, 0] = t25*(t13*t15 - t19)
-    out[2, 2] = -nu*t22*(G**2*dk_cg_dnu*t18*t20*t22*t23 + G*t0*(cos_a + t17*t22*t29)*(F3*dG_dnu + G*dF3_dnu) + G*t26*t27 + d2G_dnu2*t27*t28 - 250/161*t19*t24 - t29*(3*t15*t16 + t18 - t21*t28) + t19/nu**2)
-    out[2, 3] = 2*t13*t14*t25
-    out[3, 0] = -t4*(t0*t36 + (3/2)*t6*(t31 - t33))
-    out[3, 2] = t12*(-dF2_dnu*t6*t9 + q*t26 - t0*t11*(t30*t35 - t34 + t36*t4) + t10*t7*(F1*F2/G + t32))
+    out[1, 0] = (1/2)*t10*t5
+    out[1, 2] = -t10*t14*t4*(dF0_dnu*shear_54*t5 - t12 + t13*t3)
+    out[2, 0] = t27*(t15*t17 - t21)
+    out[2, 2] = -nu*t24*(G**2*dk_cg_dnu*t20*t22*t24*t25 + G*t0*(cos_a + t19*t24*t31)*(F3*dG_dnu + G*dF3_dnu) + G*t28*t29 + d2G_dnu2*t29*t30 - 250/161*t21*t26 - t31*(3*t17*t18 + t20 - t23*t30) + t21/nu**2)
+    out[2, 3] = 2*t15*t16*t27
+    out[3, 0] = -t6*(t0*t38 + (3/2)*t8*(t33 - t35))
+    out[3, 2] = t14*(-dF2_dnu*t11*t8 + q*t28 - t0*t13*(t32*t37 - t36 + t38*t6) + t12*t9*(F1*F2/G + t34))
     out[3, 3] = t2
     return out

@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: 2368e08481bc5171a488916732229a1960f4da1aa8bf9adaa3b1618293c08fa4
+# INPUT_HASH: 0f86c3695f0826593c8a7ea967df54060185d5bacbed0465e25ef5109c2dcbf2
 
 import numpy
 
@@ -21,8 +21,8 @@ def rhs_topdown(s, y, p, closure):
     square root of N/G (w cancels).
     """
     phi, Qh, _, Uh, Vh = y
-    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux = p
-    nu, z, (_, _, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
+    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, shear_54 = p
+    nu, z, (_, F0, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
     t0 = cos_a**(-1.0)
     t1 = dG_dnu*k3
     t2 = 2*G
@@ -43,7 +43,7 @@ def rhs_topdown(s, y, p, closure):
     out[0] = -G*t0*t5*(Qh*t2*t7 - k3*t6)/(nu**2*z)
     out[1] = -t12*t14*t5*(2*F1*t1*t10 + 2*G**2*t3*t9 + G*t1*t9 + Qh**2*dG_dnu*t11*t7 - t1*t8 + 5*t10*t11*t3 - t4*t8)
     out[2] = t14*numpy.exp(s)
-    out[3] = numpy.sqrt(G)*t0*t12*t13*tan_a*numpy.exp((1/2)*s) - Uh
+    out[3] = numpy.sqrt(G)*t0*t12*t13*tan_a*numpy.exp((1/2)*s)/(F0*shear_54 - shear_54 + 1) - Uh
     out[4] = Uh - 2*Vh
     return out
 
@@ -51,7 +51,7 @@ def rhs_topdown(s, y, p, closure):
 def jac_topdown(s, y, p, closure):
     """Jacobian of the core: d(dphi/ds, dQh/ds)/d(phi, Qh), shape (2, 2, m)."""
     phi, Qh, _, _, _ = y
-    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux = p
+    tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, _ = p
     nu, z, (_, _, F1, F2, F3, k3, G, dG_dnu, _, dF1_dnu, dF2_dnu, dF3_dnu, _, d2G_dnu2, k_cg, dk_cg_dnu) = coefficients_at_phi(phi, p, closure)
     t0 = dG_dnu*k3
     t1 = 2*G
@@ -110,9 +110,9 @@ def jac_topdown(s, y, p, closure):
 def wall_residual(s, phi, Qh, p, closure):
     """r = N Qh - R(nu) and dr/dphi at a wall state (s = ln N, phi, Qh): (50) with (49), divided by w
     (dr/dQh = N)."""
-    tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _, _, _, _, q_sign, _ = p
     nu, z, (chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _) = coefficients_at_phi(phi, p, closure)
-    t0 = tan_a**2/G1
+    t0 = q_sign*tan_a**2/G1
     t1 = F1**(-1.0)
     t2 = G*t1
     t3 = t0*t2
@@ -124,13 +124,13 @@ def wall_residual(s, phi, Qh, p, closure):
     t9 = t4/chi
     t10 = t8*t9
     t11 = g2a + t10 + t4 + t7
-    return ((3/2)*C_w + Qh*numpy.exp(s) + g2a*t3 - 2/3*t0 + t10*t3 + t3*t4 + t3*t7, nu*t0*t1*z*(G*b1*t6 - G*b2*t9/nu**2 + G*dchi_dnu*t4*(t5 - t8/chi**2) - dF1_dnu*t11*t2 + dG_dnu*t11),)
+    return ((3/2)*C_w*q_sign + Qh*numpy.exp(s) + g2a*t3 - 2/3*t0 + t10*t3 + t3*t4 + t3*t7, nu*t0*t1*z*(G*b1*t6 - G*b2*t9/nu**2 + G*dchi_dnu*t4*(t5 - t8/chi**2) - dF1_dnu*t11*t2 + dG_dnu*t11),)
 
 
 def top_series(p, closure):
     """The free-surface series (beta, q1, u1, w2): w ~ w_top N^beta (1 + w2 N^2), Qh -> q1,
     U ~ u1 w_top N^(1 + beta) as N -> 0 (w2: without the concentration-gradient flux; beta = 0 then)."""
-    tan_a, cos_a, _, r, mu, _, _, _, _, _, _, _, cg_flux = p
+    tan_a, cos_a, _, r, mu, _, _, _, _, _, _, _, cg_flux, f0_mu, _, f3_rounded, _, shear_54 = p
     chi0 = float(closure.chi0(0.0, 1.0)[0])
     t0 = 2*mu
     t1 = (r + 1)*(-r + t0 + 1)
@@ -139,8 +139,9 @@ def top_series(p, closure):
     t4 = t3 + 1
     t5 = (1/2)*t2/(t2 + t4)
     t6 = chi0/cos_a
-    t7 = r*t0 + t0 - t3 + 3
-    t8 = (-2500143*t1/t7 + (2500000/3)*t7*tan_a**2)/(t5 + 2)
-    t9 = (2/3)*mu
-    t10 = r*t9 - 1/3*t3 + t9 + 1
-    return (t5, -1/213250*t6*t8, (10000/853)*t10*t6*tan_a/(t5 + 1), -12/727609*chi0**2*t10*t8/(cos_a**2*t4),)
+    t7 = chi0*f0_mu*mu
+    t8 = r*t0 + t0 - t3 + 8*t7 + 3
+    t9 = (-2500143*t1/t8 + (2500000/3)*t8*tan_a**2)/(t5 + 2)
+    t10 = (2/3)*mu
+    t11 = r*t10 + t10 - 1/3*t3 + (8/3)*t7 + 1
+    return (t5, -1/213250*t6*t9, (10000/853)*t11*t6*tan_a/((t5 + 1)*((1/3)*shear_54*t8 - shear_54 + 1)), -60/853*chi0**2*t11*t9/(cos_a**2*t4*(f3_rounded + 4265)),)

@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them).
 """
-# INPUT_HASH: a27591231947bb3ce7e205b1a82b9bd31231e16525150989a6747c85a1b7b16a
+# INPUT_HASH: 13a440110cd18493715d6c6357d9d69566c6e74b5e3e360b3e8ef7fabddf3e06
 
 import numpy
 
@@ -38,18 +38,19 @@ def slip(nu, z, w, p, closure):
 
     u_w = (2 w/(3 G1)) [1 - 3 nu F0 G2/(2 F1)] tan(alpha), G2 = g2a + g2b B(nu).
     """
-    tan_a, _, _, r, mu, G1, _, g2a, g2b, b0, b1, b2, _ = p
-    chi, _, F1, _, _, _, G, _, _ = values(nu, z, r, mu, closure)
+    tan_a, _, _, r, mu, G1, _, g2a, g2b, b0, b1, b2, _, f0_mu, f3_nu, f3_rounded, _, _ = p
+    chi, _, F1, _, _, _, G, _, _ = values(nu, z, r, mu, closure, f0_mu, f3_nu, f3_rounded)
     shape = numpy.broadcast(nu, z, w).shape
     return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (tan_a*w*(2/3 - G*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1)/G1,))
 
 
 def energy_flux(u, w, p):
     """The fluctuation-energy flux into the flow at the wall per unit normal stress, q(0) = K/N of
-    (50) as derived: tan(alpha) u - (3/2) C_w w; a 1-tuple."""
-    tan_a, _, _, _, _, _, C_w, _, _, _, _, _, _ = p
+    (50): q_sign (tan(alpha) u - (3/2) C_w w), q_sign = 1 as derived from (14), -1 the sign (47), (50)
+    print; a 1-tuple."""
+    tan_a, _, _, _, _, _, C_w, _, _, _, _, _, _, _, _, _, q_sign, _ = p
     shape = numpy.broadcast(u, w).shape
-    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (-3/2*C_w*w + tan_a*u,))
+    return tuple(numpy.broadcast_to(numpy.asarray(v, dtype=float), shape) for v in (-q_sign*((3/2)*C_w*w - tan_a*u),))
 
 
 def bc_overburden(ya, yb, p, closure):
@@ -61,13 +62,13 @@ def bc_overburden(ya, yb, p, closure):
     """
     eta_a, u_a, phi_a, q_a = ya
     _, _, _, q_b = yb
-    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _, _, _, _, q_sign, _ = p
     nu, z, (chi, _, F1, _, _, _, G, _, _) = values_at_phi(phi_a, p, closure)
     t0 = numpy.sqrt(G)
     t1 = numpy.sqrt(N0)
     t2 = t1/t0
     t3 = tan_a/G1
-    return numpy.array([eta_a + 0.0, -2/3*t2*t3 + u_a + t0*t1*t3*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1 + 0.0, (3/2)*C_w*t2 + q_a - tan_a*u_a + 0.0, q_b + 0.0])
+    return numpy.array([eta_a + 0.0, -2/3*t2*t3 + u_a + t0*t1*t3*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1 + 0.0, q_a + (1/2)*q_sign*(3*C_w*t2 - 2*tan_a*u_a) + 0.0, q_b + 0.0])
 
 
 def bc_jac_overburden(ya, yb, p, closure):
@@ -76,7 +77,7 @@ def bc_jac_overburden(ya, yb, p, closure):
     Through the wall state's w: w_a = (N0/G(nu_a))^(1/2) (x = 0: N = N0).
     """
     _, _, phi_a, _ = ya
-    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _, _, _, _, q_sign, _ = p
     nu, z, (chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _) = coefficients_at_phi(phi_a, p, closure)
     t0 = b1*chi
     t1 = b2/chi
@@ -92,8 +93,8 @@ def bc_jac_overburden(ya, yb, p, closure):
     dya[0, 0] = 1
     dya[1, 1] = 1
     dya[1, 2] = t8*tan_a*((1/6)*dG_dnu*(3*t2*t7 + 2/G)/t3 + dchi_dnu*t5*(b1*nu - b2*t6/chi**2) + t5*(t0 - t1/nu**2) - dF1_dnu*t3*t7/F1**2)/G1
-    dya[2, 1] = -tan_a
-    dya[2, 2] = -3/4*C_w*dG_dnu*t8/G**(3/2)
+    dya[2, 1] = -q_sign*tan_a
+    dya[2, 2] = -3/4*C_w*dG_dnu*q_sign*t8/G**(3/2)
     dya[2, 3] = 1
     dyb[3, 3] = 1
     return dya, dyb
@@ -108,13 +109,13 @@ def bc_height(ya, yb, p, closure):
     """
     psi_a, u_a, phi_a, q_a = ya
     _, _, _, q_b = yb
-    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    tan_a, _, N0, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _, _, _, _, q_sign, _ = p
     nu, z, (chi, _, F1, _, _, _, G, _, _) = values_at_phi(phi_a, p, closure)
     t0 = numpy.sqrt(G)
     t1 = numpy.exp((1/2)*psi_a)
     t2 = t1/t0
     t3 = tan_a/G1
-    return numpy.array([psi_a - numpy.log(N0) + 0.0, -2/3*t2*t3 + u_a + t0*t1*t3*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1 + 0.0, (3/2)*C_w*t2 + q_a - tan_a*u_a + 0.0, q_b + 0.0])
+    return numpy.array([psi_a - numpy.log(N0) + 0.0, -2/3*t2*t3 + u_a + t0*t1*t3*(b0*g2b*(b1*chi*nu + b2/(chi*nu) + 1) + g2a)/F1 + 0.0, q_a + (1/2)*q_sign*(3*C_w*t2 - 2*tan_a*u_a) + 0.0, q_b + 0.0])
 
 
 def bc_jac_height(ya, yb, p, closure):
@@ -123,7 +124,7 @@ def bc_jac_height(ya, yb, p, closure):
     Through the wall state's w: w_a = (exp(psi_a)/G(nu_a))^(1/2) (psi_a = ln N0 once row 0 holds).
     """
     psi_a, _, phi_a, _ = ya
-    tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _ = p
+    tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _, _, _, _, q_sign, _ = p
     nu, z, (chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _) = coefficients_at_phi(phi_a, p, closure)
     t0 = numpy.sqrt(G)
     t1 = t0**(-1.0)
@@ -137,7 +138,7 @@ def bc_jac_height(ya, yb, p, closure):
     t9 = t8*tan_a/G1
     t10 = t0*t2*t6
     t11 = nu*z
-    t12 = (3/4)*C_w*t8
+    t12 = (3/4)*C_w*q_sign*t8
     dya = numpy.zeros((4, 4))
     dyb = numpy.zeros((4, 4))
     dya[0, 0] = 1
@@ -145,7 +146,7 @@ def bc_jac_height(ya, yb, p, closure):
     dya[1, 1] = 1
     dya[1, 2] = t11*t9*((1/6)*dG_dnu*t1*(3*t2*t7 + 2/G) + dchi_dnu*t10*(b1*nu - b2*t4/chi**2) + t10*(t3 - t5/nu**2) - dF1_dnu*t0*t7/F1**2)
     dya[2, 0] = t1*t12
-    dya[2, 1] = -tan_a
+    dya[2, 1] = -q_sign*tan_a
     dya[2, 2] = -dG_dnu*t11*t12/G**(3/2)
     dya[2, 3] = 1
     dyb[3, 3] = 1

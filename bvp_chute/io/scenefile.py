@@ -16,6 +16,7 @@ A scene file names one steady chute flow::
     d_hat = 0.5
     [model]                       # optional; the derived reading by default
     reading = "derived"           # or "printed", "paper_fit"; switches below override it
+    # f0_collision = "mu"         # a printed form no reading sets (FORM_SWITCHES), e.g. F0 as (34)
     radial_distribution = "ma_ahmadi"
     concentration_gradient_flux = false
     [solver]                      # optional; defaults of SolverOptions
@@ -27,7 +28,7 @@ and a value out of range are each a problem named with the key and its table
 (``flow.alpha_deg``), the value given and what is allowed; a file is checked completely and
 one ``ValueError`` lists every problem, one line each.  What each key allows is
 stated once, next to its field (``FIELDS`` of :mod:`bvp_chute.model.scene` and
-:mod:`bvp_chute.solve.options`, ``MODEL_FIELDS`` and ``SWITCHES`` of
+:mod:`bvp_chute.solve.options`, ``MODEL_FIELDS``, ``SWITCHES`` and ``FORM_SWITCHES`` of
 :mod:`bvp_chute.model.readings`); the schema here is derived from them, and the ranges are
 checked by the dataclasses.  This module checks the shape of the file and puts the table in
 front of the field names in their messages.
@@ -47,7 +48,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from ..model import ModelOptions, Scene
-from ..model.readings import MODEL_FIELDS, SWITCHES
+from ..model.readings import FORM_SWITCHES, MODEL_FIELDS, SWITCHES
 from ..model.scene import FIELDS as SCENE_FIELDS
 from ..solve.options import FIELDS as SOLVER_FIELDS
 from ..solve.options import ACCURACIES, SolverOptions
@@ -84,7 +85,7 @@ def _key(name, spec):
 SCHEMA = {
     "": {"name": _Key("str", "a non-empty string")},
     **{table: {k: _key(k, SCENE_FIELDS[k]) for k in keys} for table, keys in LAYOUT.items()},
-    "model": {k: _key(k, spec) for k, spec in {**MODEL_FIELDS, **SWITCHES}.items()},
+    "model": {k: _key(k, spec) for k, spec in {**MODEL_FIELDS, **SWITCHES, **FORM_SWITCHES}.items()},
     "solver": {"method": _key("method", METHOD), "accuracy": _key("accuracy", ACCURACY),
                **{k: _key(k, spec) for k, spec in SOLVER_FIELDS.items()}},
 }
@@ -241,7 +242,7 @@ def _amount(flow: dict) -> dict:
 
 #: the spec of each field by table, for the range check of one value at a time
 _FIELD_SPECS = {"flow": SCENE_FIELDS, "particles": SCENE_FIELDS, "wall": SCENE_FIELDS,
-                "model": {**MODEL_FIELDS, **SWITCHES}, "solver": SOLVER_FIELDS}
+                "model": {**MODEL_FIELDS, **SWITCHES, **FORM_SWITCHES}, "solver": SOLVER_FIELDS}
 
 
 def _check_ranges(t: dict, errors: list, bad: set):

@@ -66,7 +66,9 @@ def coefficients(nu, r, mu=0.0, model=None) -> dict:
     r, mu : float
         Particle restitution coefficient and friction coefficient.
     model : ModelOptions, optional
-        Its ``radial_distribution`` picks the closure (the flux option does not enter F0..F3).
+        Its ``radial_distribution`` picks the closure, its ``f0_collision``, ``f3_bracket`` and
+        ``f3_coefficient`` the derived or printed forms of (34), (37) (the flux option does not
+        enter F0..F3).
 
     Returns
     -------
@@ -75,13 +77,25 @@ def coefficients(nu, r, mu=0.0, model=None) -> dict:
         coefficient ``k_cg`` of (11) with ``dk_cg_dnu`` besides the above); arrays shaped like ``nu``.
     """
     rd = "ma_ahmadi" if model is None else model.radial_distribution
+    bulk = BULK_DERIVED if model is None else tuple(model.form_parameters()[n] for n in BULK_PARAM_NAMES)
     a = check_nu(nu)
-    return coefficient_dict(a, 1.0 - a / NU_M, float(r), float(mu), closure_module(rd))
+    return coefficient_dict(a, 1.0 - a / NU_M, float(r), float(mu), closure_module(rd), bulk)
 
 
-def coefficient_dict(nu, z, r, mu, closure) -> dict:
+#: the parameters of the generated coefficients besides (nu, z, r, mu): the bulk form switches
+#: (``f0_mu``, ``f3_nu``, ``f3_rounded``), in the order the coefficient functions take them, and
+#: their derived values
+BULK_PARAM_NAMES = gen.BULK_PARAM_NAMES
+_DERIVED = {param: values[gen.FORM_DEFAULTS[name]] for name, (param, values) in gen.FORM_SWITCHES.items()}
+BULK_DERIVED = tuple(_DERIVED[n] for n in BULK_PARAM_NAMES)
+
+
+def coefficient_dict(nu, z, r, mu, closure, bulk=BULK_DERIVED) -> dict:
     """The generated coefficients at (nu, z) with ``closure``, by name, each broadcast to nu's shape
-    (the generated function returns what its arithmetic gives: a constant stays a scalar)."""
+    (the generated function returns what its arithmetic gives: a constant stays a scalar).
+
+    ``bulk`` holds the numbers of the bulk form switches, ``BULK_PARAM_NAMES`` (0: derived,
+    1: as (34), (37) print)."""
     shape = np.broadcast(nu, z).shape
-    vals = _coefficients.coefficients(nu, z, r, mu, closure)
+    vals = _coefficients.coefficients(nu, z, r, mu, closure, *bulk)
     return {n: np.broadcast_to(np.asarray(v, dtype=float), shape) for n, v in zip(COEFFICIENT_NAMES, vals)}

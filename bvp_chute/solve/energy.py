@@ -4,7 +4,8 @@ The local production/dissipation ratio and the wall's net supply depend on nu al
 (w cancels), so they can be tabulated before any solve and used to explain, or rule
 out, steady flows:
 
-* P/eps = tan^2(alpha) nu F0 / (F1 F2), from (31), (32), (38) and S/N = tan(alpha) (52);
+* P/eps = tan^2(alpha) nu F0 / (F1 F2) = tan^2(alpha) F0^2/(F1 alpha_0 chi xi), xi = (1 + r)(1 - r + 2 mu),
+  from (31), (32), (36), (38) and S/N = tan(alpha) (52);
 * q_w/w = tan(alpha) u_w/w - (3/2) C_w, the energy flux into the flow at the wall per
   unit N and w, from the derived (49) and (50);
 * when P/eps < 1 for every nu, the energy equation (29) makes K decrease strictly, and
@@ -33,9 +34,12 @@ depend on the holdup, so four cases follow from the tables alone:
   needs its wall state among those (K < 0, w increasing upward); no holdup bound follows.
 * otherwise (P/eps crosses 1) the budget bounds nothing.
 
-Each rests on: S/N = tan(alpha) (52) and the local rates (31)-(33) of the scene's reading
-and closure; (49) and (50) with the derived sign of (50) (the flux into the flow is
-S_w u_w - D_w); no concentration-gradient flux in (11) (with it, K is not -k3 dw/deta and
+Each rests on: S/N = tan(alpha) (52) and the local rates (31)-(33) of the scene's reading,
+closure and form switches (``f0_collision`` changes F0 and with it P/eps, by (F0 of (34)/F0 of
+(8))^2; the production keeps (38)'s shear rate whatever ``shear_rate`` says); (49) and (50) with
+the scene's sign of (50) (derived: the flux into the flow is S_w u_w - D_w; ``wall_energy_sign
+= "printed"`` reverses it, and q_w below is whatever the scene's wall condition sets); no
+concentration-gradient flux in (11) (with it, K is not -k3 dw/deta and
 the sign argument fails: the bound is then not applied); K -> 0 at the free surface; and
 the nu tables ``NU_SAMPLES`` (141 samples: "every nu" means every sample).
 """

@@ -17,6 +17,7 @@ from .. import _generated as gen
 from .._generated import system as gen_system
 from .._generated import wall as gen_wall
 from ..model import NU_M, Scene, WallConstants, closure_module, coefficient_dict, nu_z_from_phi, wall_constants
+from ..model.closures import BULK_PARAM_NAMES
 
 
 def _params_class():
@@ -50,7 +51,9 @@ class Problem:
     closure : module
         The generated closure (chi) of the scene's model.  The generated system serves both
         flux options: ``params.cg_flux`` is 1 if the scene keeps the concentration-gradient
-        flux of (11), else 0.
+        flux of (11), else 0.  Likewise each switch between a derived and a printed form
+        (``ModelOptions.forms``) is a parameter: ``f0_mu``, ``f3_nu``, ``f3_rounded``, ``q_sign``,
+        ``shear_54`` (``ModelOptions.form_parameters``).
     """
 
     scene: Scene
@@ -71,7 +74,8 @@ class Problem:
         N0 = m * math.cos(a)
         prm = Params(tan_a=math.tan(a), cos_a=math.cos(a), N0=N0, r=scene.r, mu=scene.mu, G1=wc.G1, C_w=wc.C_w,
                      g2a=wc.g2a, g2b=wc.g2b, b0=wc.b0, b1=wc.b1, b2=wc.b2,
-                     cg_flux=1.0 if scene.model.concentration_gradient_flux else 0.0)
+                     cg_flux=1.0 if scene.model.concentration_gradient_flux else 0.0,
+                     **scene.model.form_parameters())
         return cls(scene=scene, holdup=m, N0=N0, wall=wc, params=prm, p=prm.vector(),
                    closure=closure_module(scene.model.radial_distribution))
 
@@ -94,16 +98,28 @@ class Problem:
                 lambda a, b: bc(a, b, p, c), lambda a, b: bcj(a, b, p, c))
 
     # -- model evaluations ---------------------------------------------------
+    @property
+    def bulk(self) -> tuple:
+        """The bulk form switches as the coefficient functions take them (``BULK_PARAM_NAMES``)."""
+        return tuple(getattr(self.params, n) for n in BULK_PARAM_NAMES)
+
     def coefficients(self, phi):
         """(nu, z, dict of COEFFICIENT_NAMES) at phi = ln(nu/(nu_m - nu))."""
         nu, z = nu_z_from_phi(phi)
-        return nu, z, coefficient_dict(nu, z, self.scene.r, self.scene.mu, self.closure)
+        return nu, z, coefficient_dict(nu, z, self.scene.r, self.scene.mu, self.closure, self.bulk)
 
     def coefficients_nu(self, nu):
         """dict of COEFFICIENT_NAMES at nu in [0, nu_m) (nu = 0 allowed: the dilute limits)."""
         nu = np.asarray(nu, dtype=float)
         with np.errstate(divide="ignore", invalid="ignore"):       # 1/nu terms at nu = 0 are not used there
-            return coefficient_dict(nu, 1.0 - nu / NU_M, self.scene.r, self.scene.mu, self.closure)
+            return coefficient_dict(nu, 1.0 - nu / NU_M, self.scene.r, self.scene.mu, self.closure, self.bulk)
+
+    def shear_factor(self, c):
+        """The ratio of (38)'s shear rate to the model's du/deta, from the coefficients ``c``: 1 with
+        ``shear_rate = "eq38"``, F0 with "eq54" ((54) drops F0).  S = F1 w du/deta times this is the
+        shear stress (31) and S du/deta times it the production of (39), whichever the velocity follows."""
+        s = self.params.shear_54
+        return 1.0 - s + s * c["F0"]
 
     def local_rates(self, nu, z, w, q):
         """d/deta of (nu, w, u, q, psi) and the production and dissipation, (27)-(33)."""
@@ -174,7 +190,8 @@ class Problem:
         return gen_wall.slip(nu, z, w, self.p, self.closure)[0]
 
     def energy_flux(self, u, w):
-        """q(0) = K/N at the wall, (50): tan(alpha) u_w - (3/2) C_w w_w."""
+        """q(0) = K/N at the wall, (50): tan(alpha) u_w - (3/2) C_w w_w (its negative with
+        ``wall_energy_sign = "printed"``)."""
         return gen_wall.energy_flux(u, w, self.p)[0]
 
     @property

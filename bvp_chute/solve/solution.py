@@ -456,12 +456,12 @@ def diagnostics(pr: Profiles) -> dict:
     sn = pr.states(pr.s)
     nun, zn, cn = P.coefficients(sn["phi"])
     w_prof = np.sqrt(N_prof / cn["G"])
-    dudeta = sn["du"] / sn["deta"]
+    dudeta = sn["du"] / sn["deta"] * P.shear_factor(cn)      # (38)'s shear rate, whichever u follows
     S_prof = cn["F1"] * w_prof * dudeta
     mom_err = float(np.max(np.abs(S_prof / N_prof - P.tan_a)) / P.tan_a)
     # energy: wall supply - wall dissipation - K_top = int (eps - S du/deta) d(eta)
     w = np.sqrt(st["N"] / c["G"])
-    dud = st["du"] / deta
+    dud = st["du"] / deta * P.shear_factor(c)
     prod = c["F1"] * w * dud**2                 # S du/deta with S from (31)
     diss = st["N"] * w * c["F2"]                # (32)
     bulk = float(np.sum((diss - prod) * deta * wts))

@@ -9,11 +9,13 @@ Steps, as in §5 (derived forms; the printed forms can be switched on, see ``PRI
   conservative form a = (k_{j-1}+k_j)/(h_{j-1}(h_{j-1}+h_j)),
   c = (k_j+k_{j+1})/(h_j(h_{j-1}+h_j)), b = a + c + N_j[F2 - nu F0 tan^2(alpha)/F1];
   wall row [3 C_w/(2 F3) + 1/h1] w1 - w2/h1 = u_w tan(alpha)/F3 (energy flux into the
-  flow at the wall, (50) as derived); surface row w_n = w_{n-1};
+  flow at the wall, (50) as derived; its terms in C_w and u_w change sign with the scene's
+  ``wall_energy_sign = "printed"``); surface row w_n = w_{n-1};
 * (iii) nu from (62) by Newton-Raphson (vectorised over the nodes: (62) is triangular,
   its differenced form is bidiagonal, and Newton on it is Newton on (62));
 * (iv) slip (61) as derived (49): u_w = (2 w1/(3 G1))[1 - 3 nu1 F0 G2/(2 F1)] tan(alpha);
-* (v) u from (54) as derived from (38), du/deta = nu w F0 tan(alpha)/F1, by classical RK4
+* (v) u from (54) as derived from (38), du/deta = nu w F0 tan(alpha)/F1 (as printed, F0 dropped, with
+  the scene's ``shear_rate = "eq54"`` or ``printed={"54"}``), by classical RK4
   over each grid interval.  The right-hand side depends on eta only and is known at the
   nodes, so the RK4 midpoint values come from a not-a-knot cubic spline of the integrand
   through the nodes; RK4 is then Simpson's rule with spline midpoints, O(h^4) for a
@@ -257,9 +259,11 @@ def _w_system(M: _Model, eta, nu, w_old, u_w, printed):
     ab[0, 2:] = cc            # super-diagonal: entry (j, j+1) at ab[0, j+1]
     # wall row (59)
     F3w = c["k3"][0] / c["G"][0] if nu[0] > 0 else math.inf
-    ab[1, 0] = 1.5 * P.wall.C_w / F3w + 1.0 / h[0]
+    # q_sign (-1 with the scene's wall_energy_sign = "printed") multiplies the flux (50) sets
+    sg = P.params.q_sign
+    ab[1, 0] = sg * 1.5 * P.wall.C_w / F3w + 1.0 / h[0]
     ab[0, 1] = (1.0 if "59" in printed else -1.0) / h[0]
-    rhs[0] = u_w * P.tan_a / F3w
+    rhs[0] = sg * u_w * P.tan_a / F3w
     # surface row (60): w_n - w_{n-1} = 0
     ab[1, -1] = 1.0
     ab[2, -2] = -1.0
@@ -378,7 +382,9 @@ def _integrate_u(M: _Model, eta, nu, w, u_w, printed):
     """(54) by classical RK4 per interval, midpoints from a cubic spline of the integrand."""
     c = M.coef(nu)
     with np.errstate(divide="ignore", invalid="ignore"):
-        f = np.where(nu > 0, nu * w * M.P.tan_a / c["F1"] * (1.0 if "54" in printed else c["F0"]), 0.0)
+        # F0 of (38), or 1 for (54) as printed: PRINTABLE "54" or the scene's shear_rate = "eq54"
+        f0 = 1.0 if "54" in printed else c["F0"] / M.P.shear_factor(c)
+        f = np.where(nu > 0, nu * w * M.P.tan_a / c["F1"] * f0, 0.0)
     h = np.diff(eta)
     fm = CubicSpline(eta, f)(0.5 * (eta[:-1] + eta[1:]))
     # RK4 with f(eta) only: k1 = f_j, k2 = k3 = f_mid, k4 = f_{j+1}

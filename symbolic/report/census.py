@@ -30,7 +30,9 @@ def section_census(doc: Doc, R: Results):
           "$U_h = U/\\hat N$ with $U$ the velocity lost from the start ($dU/ds = -d\\hat u/ds$) and "
           "$V_h = V/\\hat N^2$, $V = \\int U\\,d\\hat N$ (the flow rate needs it); $w^2 = \\hat N/G(\\nu)$ by (30), "
           "$D = 2Gc_g k_{cg} + G'k_3$ ($c_g$ = 1 with the concentration-gradient flux, 0 without). Derived from "
-          "the local rates of §6 by $d/ds = (d/d\\eta)/(d\\ln\\hat N/d\\eta)$ and $q = \\hat N Q_h w$:")
+          "the local rates of §6 by $d/ds = (d/d\\eta)/(d\\ln\\hat N/d\\eta)$ and $q = \\hat N Q_h w$ (shown, "
+          "like everything in this section, with the switches to the printed forms of §7 at their derived values; "
+          "the generated system carries them as parameters):")
     names = ("\\phi", "Q_h", "\\zeta", "U_h", "V_h")
     for n, e in zip(names, T.rhs):
         doc.eq(f"\\frac{{d{n}}}{{ds}} = " + L(_show(e)))
@@ -63,7 +65,7 @@ def section_census(doc: Doc, R: Results):
     labels = {"F0_0": "F_0^0 = F_0(0)", "F1_0": "F_1^0 = F_1(0)", "F2_nu_0": "f_2 = \\lim F_2/\\nu",
               "k3_0": "k_3^0 = k_3(0)", "kcg_nu_0": "\\kappa_0 = \\lim \\nu k_{cg}"}
     for k_, v in lim.items():
-        doc.eq(labels[k_] + " = " + L(v))
+        doc.eq(labels[k_] + " = " + L(sp.simplify(v.subs(Sy.FORM_DERIVED))))
     sym = {F0_0: sp.Symbol("F_0^0"), F1_0: sp.Symbol("F_1^0"), F2n: sp.Symbol("f_2"),
            k30: sp.Symbol("k_3^0"), kc: sp.Symbol("kappa_0"), Sy.cg_flux: sp.Symbol("c_g")}
     doc.p("Then $d\\ln w/ds \\to \\beta$, $Q_h \\to q_1$, $U \\sim u_1 w_\\mathrm{top}\\hat N^{1+\\beta}$, and without "
@@ -115,6 +117,7 @@ def _show(e):
     """``e`` with the generated code's names shown as the text writes them."""
     c = Sy.COEFFICIENT_SYMBOLS
     names = {TD.Qh: "Q_h", TD.Uh: "U_h", TD.Vh: "V_h", Sy.cg_flux: "c_g", c["dG_dnu"]: "G'", c["k_cg"]: "k_{cg}"}
+    e = sp.sympify(e).subs(Sy.FORM_DERIVED)       # every form switch derived (§7 shows the printed forms)
     e = e.subs(sp.exp(TD.s), sp.Symbol("\\hat N", positive=True))
     return e.subs({k: sp.Symbol(v) for k, v in names.items()})
 

@@ -103,7 +103,8 @@ def section_constitutive(doc: Doc, R: Results):
     R.erratum(
         "2", "(34)", "$F_0 = \\frac13[2(1 + 4\\mu\\chi) + \\dots]$", "$F_0 = \\frac13[2(1 + 4\\nu\\chi) + \\dots]$ (8)",
         f"printed $-$ derived $= {L(R['34']['diff'])}$ (zero only for $\\mu = \\nu$).",
-        "$F_0$ derived from (8): $4\\nu\\chi$.")
+        "$F_0$ derived from (8): $4\\nu\\chi$ (default); the printed form is a switch, "
+        "`ModelOptions.f0_collision = 'mu'` (§7).")
     ok, v = compare(rd.F1, P["(35)"].expr)
     R["35"] = ok
     doc.check(Check("(35)", "F1", "F_1 = " + L(rd.F1), "F_1 = " + L(P["(35)"].expr), v, ok))
@@ -138,7 +139,8 @@ def section_constitutive(doc: Doc, R: Results):
         f"0.1422 is ${frep(r37['coef_der'])}$ rounded to four digits, not a misprint; the misprint is $\\nu\\chi$ "
         "for $\\nu^2\\chi$.",
         f"Exact ${frep(r37['coef_der'])} = {L(r37['coef_der'], decimals=False)} = (5/3)(0.0853)$ (every reading) "
-        "and $\\nu^2\\chi$ from (12).")
+        "and $\\nu^2\\chi$ from (12) by default; each printed form is a switch, `ModelOptions.f3_bracket = "
+        "'nu_chi'` and `f3_coefficient = 'printed'` (§7).")
 
     # (32), (33) and the neglected term -------------------------------------------
     chk32 = sp.simplify(rd.eps_hat - rd.N_hat * w * rd.F2)
@@ -184,7 +186,8 @@ def section_constitutive(doc: Doc, R: Results):
         "4", "(38), (54)", "(54): $d\\hat u/d\\eta = (\\nu/F_1)(\\hat S/\\hat N)\\,w$",
         "(38): $d\\hat u/d\\eta = (\\nu w F_0/F_1)(\\hat S/\\hat N)$",
         f"(38) equals the derived: {tf(R['38'])}; (54)/(38) $= {L(R['54']['ratio'])}$ $= 1/F_0$: "
-        f"{tf(R['54']['ratio_is_1_over_F0'])}.", "The system uses (31): $\\hat u' = \\tan\\alpha\\,G w/F_1$ (= (38)).")
+        f"{tf(R['54']['ratio_is_1_over_F0'])}.", "The system uses (31): $\\hat u' = \\tan\\alpha\\,G w/F_1$ (= (38)) by default; (54) is a switch, "
+        "`ModelOptions.shear_rate = 'eq54'` (§7).")
 
     # (39) -----------------------------------------------------------------------
     x = sp.Symbol("eta")

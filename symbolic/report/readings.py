@@ -139,3 +139,103 @@ def section_readings(doc: Doc, R: Results):
           "`bvp_chute.studies.sensitivity.readings_sensitivity`, and each switch of a reading flipped alone, "
           "figure by figure, in `validation/REPORT.md` (its column 'erratum choices move H or slip by'; "
           "`validation/README.md` describes how it is produced).")
+    section_forms(doc, R)
+
+
+def _ratio_P_eps(red_):
+    """P/eps = tan^2(alpha) nu F0/(F1 F2) of a reduction, over tan^2(alpha): from (31), (32), (38), (52)."""
+    return sp.simplify(nu * red_.F0 / (red_.F1 * red_.F2))
+
+
+def section_forms(doc: Doc, R: Results):
+    """§7, continued: the switches between a derived form and a computable printed one (FORM_SWITCHES)."""
+    from ..printed import PRINTED as P
+    from .checks import is_zero
+    from .shared import F0s
+    rd = red()
+    sw = C.reduce_laws(switched=True)
+    f0_mu, f3_nu, f3_rounded = C.BULK_SWITCHES
+    derived = C.BULK_DERIVED
+
+    def at(e, **on):
+        vals = dict(derived)
+        vals.update({getattr(C, k): v for k, v in on.items()})
+        return sp.simplify(e.subs(vals))
+
+    doc.h("Printed forms that contradict the derivation but can be computed", 3)
+    doc.p("Four printed forms of the bulk and the wall contradict the laws they come from, yet can be run: each "
+          "((37) twice, its bracket and its coefficient) is "
+          "a switch of its own (`FORM_SWITCHES` of `symbolic/readings.py`; `ModelOptions` and a scene file's "
+          "`[model]` table take it by name), a parameter of the one generated system (coefficients, collocation "
+          "system and its Jacobian, wall conditions, the census's top-down system), derived from the law it "
+          "changes. No reading sets them: `derived`, `printed` and `paper_fit` all take the derived value (the "
+          "first below), so no reading's numbers depend on them. The production/dissipation ratio follows from "
+          "(31), (32), (38) and $\\hat S/\\hat N = \\tan\\alpha$ (52): $P/\\epsilon = \\tan^2\\alpha\\,\\nu F_0/(F_1F_2) = "
+          "\\tan^2\\alpha\\,F_0^2/(F_1\\alpha_0\\chi\\xi)$ with $\\xi = (1 + r)(1 - r + 2\\mu)$ by (36).")
+    rows = [[f"`{name}`", ", ".join(f"`{v}`" for v in values), f"`{param}`",
+             ", ".join(f"{v:g}" for v in values.values())] for name, (param, values) in Rd.FORM_SWITCHES.items()]
+    doc.table(["switch", "values (default first)", "parameter", "its numbers"], rows, [0.2, 0.35, 0.15, 0.2])
+    out = {}
+    # the printed bulk: all three on reproduce (34), (36), (37) exactly
+    F0p = at(sw.F0, f0_mu=1)
+    ok34, _ = is_zero(F0p - P["(34)"].expr)
+    F2p = at(sw.F2, f0_mu=1)
+    ok36, _ = is_zero(F2p - P["(36)"].expr.subs(F0s, F0p))
+    F3p = at(sw.F3, f0_mu=1, f3_nu=1, f3_rounded=1)
+    ok37, _ = is_zero(F3p - P["(37)"].expr.subs(F0s, F0p))
+    ratio_f0 = sp.factor(_ratio_P_eps(C.reduce_laws(True)).subs({**derived, f0_mu: 1}) / _ratio_P_eps(rd))
+    ok_sq, _ = is_zero(ratio_f0 - (F0p / rd.F0) ** 2)
+    chi6 = Cl.chi_of("ma_ahmadi")
+    sample = {nu: sp.Rational(1, 2), r: sp.Rational(84, 100), mu: sp.Rational(3, 10)}
+    chi_s = chi6.subs({nu: sample[nu], z: 1 - sample[nu] / C.NU_M})
+    ratio_num = float(ratio_f0.subs(chi, chi_s).subs(sample))
+    out["f0_collision"] = dict(ok34=ok34, ok36=ok36, ratio=ratio_f0, ratio_is_square=ok_sq, ratio_at=ratio_num)
+    doc.h("`f0_collision`: $4\\nu\\chi$ (8) or $4\\mu\\chi$ (34)", 4)
+    doc.p(f"Printed (34): ${P['(34)'].latex}$. Derived from (8): $F_0 = {L(rd.F0)}$. The switch puts $4\\mu\\chi$ "
+          "into the collisional pressure of (8), so that $F_0 = P/(\\rho k)$ is the printed (34) "
+          f"({tf(ok34)}) and $\\hat N = \\nu w^2F_0$ (30) with it; $\\epsilon$ and $\\hat K$ are those of (4), (11), so "
+          f"$F_2$ and $F_3$ take the printed (36), (37) with the printed $F_0$ ((36): {tf(ok36)}). "
+          f"$P/\\epsilon$ printed/derived $= {L(ratio_f0)}$ $= (F_0^{{(34)}}/F_0^{{(8)}})^2$: {tf(ok_sq)}; "
+          f"{fnum(ratio_num, 4)} at $\\nu = 0.5$, $r = 0.84$, $\\mu = 0.3$ ($\\chi$ of (6)): with $\\mu < \\nu$ the "
+          "printed pressure is smaller, so the dense bulk produces less than it dissipates. At the wall: the slip "
+          "(49) through $\\nu F_0 G_2/F_1$, and $w_w$ through $\\hat N_0 = \\nu w^2 F_0$.")
+    # f3_bracket and f3_coefficient
+    F3b = at(sw.F3, f3_nu=1)
+    F3c = at(sw.F3, f3_rounded=1)
+    rb = sp.factor(sp.simplify(F3b / rd.F3))
+    rc = sp.nsimplify(sp.simplify(F3c / rd.F3))
+    ok_rc = sp.simplify(rc - sp.Rational(1422, 10000) / sp.Rational(853, 6000)) == 0
+    out["f3_bracket"] = dict(ratio=rb, ok37=ok37)
+    out["f3_coefficient"] = dict(ratio=rc, ok=ok_rc)
+    doc.h("`f3_bracket` and `f3_coefficient`: the bracket and the coefficient of (37)", 4)
+    doc.p(f"Printed (37): ${P['(37)'].latex}$. Derived from (9), (11), (12): $F_3 = {L(rd.F3)}$. `f3_bracket = "
+          "'nu_chi'` puts $12.12\\nu\\chi$ for $12.12\\nu^2\\chi$ into the bracket of $\\kappa$ (12), "
+          f"`f3_coefficient = 'printed'` the coefficient 0.1422 for $(5/3)(0.0853) = 853/6000$; with both (and "
+          f"`f0_collision = 'mu'`) $F_3$ is the printed (37): {tf(ok37)}. $F_3$ printed/derived: bracket "
+          f"${L(rb)}$, coefficient ${L(rc)}$ ({tf(ok_rc)}: $0.1422/(853/6000)$). Both change $\\kappa$, so the "
+          "concentration-gradient flux of (11), which carries the same $\\kappa$, follows them when it is kept. "
+          "$P/\\epsilon$ does not contain $F_3$: unchanged. At the wall: $q(0)$ is unchanged, its gradient "
+          "$w'_w = -q(0)/F_3$ (33) scales with $1/F_3$.")
+    # wall_energy_sign
+    r50 = R["50"]["ratio"]
+    out["wall_energy_sign"] = dict(ratio=r50)
+    doc.h("`wall_energy_sign`: the sign of (47)/(50)", 4)
+    doc.p(f"Printed (50): ${P['(50)'].latex}$. Derived from (14) with $\\lambda$ inward and (33): "
+          "$q(0) = \\hat K_w/\\hat N_w = \\tan\\alpha\\,\\hat u_w - \\tfrac32 C_w w_w$, i.e. "
+          "$w'_w = -q(0)/F_3$. Printed/derived $= " + L(r50) + "$ (§3). `wall_energy_sign = 'printed'` sets "
+          "$q(0) = -(\\tan\\alpha\\,\\hat u_w - \\tfrac32 C_w w_w)$ (the parameter `q_sign` = -1): the wall then "
+          "takes from the flow what the derived condition gives it. $P/\\epsilon$ is a bulk ratio: unchanged; at "
+          "the wall the net supply $q_w/w$ of the energy budget changes sign.")
+    # shear_rate
+    r54 = R["54"]["ratio"]
+    out["shear_rate"] = dict(ratio=r54)
+    doc.h("`shear_rate`: (38) or (54)", 4)
+    doc.p(f"Printed (54): ${P['(54)'].latex}$. Derived (38): ${P['(38)'].latex}$, from (30), (31). (54)/(38) "
+          f"$= {L(r54)}$ $= 1/F_0$ (§2). `shear_rate = 'eq54'` integrates the velocity by (54): "
+          "$\\hat u' = \\tan\\alpha\\,\\nu w/F_1$, in the collocation system (and its Jacobian), the census's "
+          "velocity quadrature (with its free-surface start $u_1$) and the §5 scheme's step (v). The energy "
+          "balance keeps the production of (38), as (39) and (57) print it, so $P/\\epsilon$ is unchanged; the "
+          "slip (49) keeps $F_0$ too, as printed. What changes is the velocity above the wall, hence the flow rate "
+          "and the surface velocity; the shear stress $\\hat S = F_1 w\\hat u'$ (31) no longer equals "
+          "$\\tan\\alpha\\,\\hat N$ with this velocity, which is why the balances are checked with (38)'s rate.")
+    R["forms"] = out

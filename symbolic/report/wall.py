@@ -306,7 +306,8 @@ def section_wall(doc: Doc, R: Results):
         "10", "(47)", "right side $2F_3 w_w^2 (dw/d\\eta)_w$",
         "$\\hat K_w = -F_3\\hat N w' = -\\nu F_0F_3 w^2 w'$ ((14), $\\lambda$ inward, (33))",
         f"left side is $\\hat K_w$: {tf(R['47']['lhs_ok'])}; printed right side / derived $= {L(R['47']['ratio'])}$.",
-        "The wall energy condition is imposed on $q = \\hat K/\\hat N$ (below).")
+        "The wall energy condition is imposed on $q = \\hat K/\\hat N$ (below); the sign of (47)/(50) as printed "
+        "is a switch, `ModelOptions.wall_energy_sign = 'printed'` (§7).")
     ok48, v48 = compare(Wd.C_w.subs(Wl.fw, Wl.WALL_FRICTION["paper"]), P["(48)"].expr)
     R["48"] = ok48
     doc.check(Check("(48)", "C_w (f_w = 2)", "C_w = " + L(Wd.C_w), P["(48)"].latex, v48, ok48))
@@ -344,7 +345,8 @@ def section_wall(doc: Doc, R: Results):
         f"printed/derived $= {L(r50['ratio'])}$; printed (47)+(43) give (printed (50)) $\\times {L(r50['ratio47_50'])}$; "
         f"with $\\hat K_w > 0$ the derived $w'_w$ is {sign_word(r50['sign_der'])} ($w$ falls away from the wall, as §6 "
         "describes for $\\mu < 0.21$).", "`system.build_system().wall_flux`, BC $q(0) = \\tan\\alpha\\,u - "
-        "\\tfrac32 C_w w$.")
+        "\\tfrac32 C_w w$ by default; the printed sign is a switch, `ModelOptions.wall_energy_sign = 'printed'` "
+        "(§7).")
     # (42) vs (14)
     consistent42 = sp.simplify(Wd.M[0] * (-Wl.u_w) - Wd.S_wall * Wl.u_w) == 0
     R["42"] = consistent42
