@@ -254,6 +254,17 @@ def test_census_and_collocation_agree_with_F0_of_34_on_a_frictional_scene():
     _agree(sc, m)
 
 
+@pytest.mark.parametrize("name,holdup,forms", [
+    ("fig10", None, dict(shear_rate="eq54")),                      # the velocity quadrature and its start u1
+    ("fig10", None, dict(f3_bracket="nu_chi")),
+    ("fig11_alpha17", 12.75, dict(wall_energy_sign="printed")),    # states the derived sign does not have
+    ("fig15_mu0.3", 3.0, PRINTED_FORMS),                           # every printed form at once: a plug state
+], ids=["fig10-eq54", "fig10-f3_bracket", "fig11-wall_sign", "fig15-all_printed"])
+def test_census_and_collocation_agree_under_each_printed_form(name, holdup, forms):
+    sc = BUILTIN[name].with_(model=ModelOptions(**forms))
+    _agree(sc, sc.holdup if holdup is None else holdup)
+
+
 # ---------------------------------------------------------------------------
 # 4. the energy bound
 # ---------------------------------------------------------------------------
@@ -316,3 +327,28 @@ def test_each_switch_defaults_to_derived_is_recorded_and_round_trips():
     assert all(f"{eq}" in " ".join(MEANINGS[k].values()) for k, eq in
                (("f0_collision", "(34)"), ("f3_bracket", "(37)"), ("f3_coefficient", "(37)"),
                 ("wall_energy_sign", "(50)"), ("shear_rate", "(54)")))
+
+
+def test_collocation_with_54_agrees_with_the_section_5_scheme_run_as_printed():
+    """(54) switched in the scene is what the §5 scheme's printed (54) runs: the same iteration, and the
+    collocation state under shear_rate = "eq54" agrees with it to the scheme's grid error (1e-3, as
+    tests/test_paper_scheme.py), while (38) moves the flow rate by far more."""
+    import warnings
+
+    from bvp_chute import solve
+    from bvp_chute.studies.paper_scheme import PaperOptions, solve_paper
+    sc = BUILTIN["fig10"].with_(model=ModelOptions(shear_rate="eq54"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        by_scene = solve_paper(sc, guess="dilute")
+        by_option = solve_paper(BUILTIN["fig10"], PaperOptions(printed=frozenset({"54"})), guess="dilute")
+        coll = solve(sc, guess="dilute")
+        base = solve(BUILTIN["fig10"], guess="dilute")
+    assert by_scene.status == by_option.status == "converged"
+    assert by_scene.flow_rate == pytest.approx(by_option.flow_rate, rel=1e-12)
+    assert np.allclose(by_scene.u, by_option.u, rtol=1e-12, atol=0)
+    st = coll.state
+    assert st.momentum_balance_error < 1e-6 and st.energy_balance_error < 1e-6   # checked with (38)'s rate
+    assert st.flow_rate == pytest.approx(by_scene.flow_rate, rel=1e-3)
+    assert st.slip_velocity == pytest.approx(base.state.slip_velocity, rel=1e-9)   # (49) keeps F0
+    assert abs(st.flow_rate / base.state.flow_rate - 1) > 1e-2
