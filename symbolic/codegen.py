@@ -315,7 +315,9 @@ def system_module() -> str:
     what = ("The model of §4, from symbolic/{constitutive.py, wall.py, system.py}: local rates, both systems\n"
             "and their Jacobians, written in the coefficients of ``coefficients.py`` (each evaluated once per\n"
             "node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),\n"
-            "as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.")
+            "as §4 does; cg_flux = 1 keeps it.  The form switches are parameters too (symbolic/readings.py,\n"
+            "FORM_SWITCHES): f0_mu, f3_nu, f3_rounded reach the coefficients, shear_54 = 1 integrates the\n"
+            "velocity by (54) instead of (38).  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.")
     parts = []
     order = ("nu_eta", "w_eta", "u_eta", "q_eta", "psi_eta", "production", "dissipation")
     parts.append(_tuple_function(
@@ -498,7 +500,7 @@ def wall_module() -> str:
     V = S.build_factored()
     what = ("The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46), (48), the\n"
             "derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of\n"
-            "both formulations (no flux option enters them).")
+            "both formulations (no flux option enters them; q_sign = -1 gives (50) the sign it is printed with).")
     args = ", ".join(s.name for s in inputs)
     tmp, outs = _block(outputs)
     lines = [f"def wall_constants({args}):",

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: a0199733e6af0b24b92957d8f6aef7461cbe1a551bc989991c3b3ea25ab8f933
+# INPUT_HASH: 272867110371ebb071bff77580310deded6ff57b5553122fca24c800415b1f90
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

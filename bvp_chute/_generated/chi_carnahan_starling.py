@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 392203f8e906ce4ee2eb3c6fb0cfdff62b398f2d5b15deb4480e25c03a15a6ef
+# INPUT_HASH: a9a83ddcd473bf4cc0e2c2c290c17b539a1fccb5f8a67b320a1b9a35895a07d8
 
 import numpy
 

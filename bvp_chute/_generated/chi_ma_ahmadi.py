@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: fcfc0ff83614a489df07d1e855da74289a6adbaf2a414cf3b9e53b0b242aa5b6
+# INPUT_HASH: 453382f1a4b8edab69ed00a9c3e7b2390c36c85ce795951ab003f737be0705b0
 
 import numpy
 

@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 4f212cc79aa920affc88376f0e3c0e15445700de6497a217e0dab4b8734148a2
+# INPUT_HASH: f29791401f2359a76850e118dc776233e3addc412e50851e7200679dd4d11232
 
 from scipy.special import expit
 

@@ -3,9 +3,11 @@
 The model of §4, from symbolic/{constitutive.py, wall.py, system.py}: local rates, both systems
 and their Jacobians, written in the coefficients of ``coefficients.py`` (each evaluated once per
 node).  The parameter cg_flux = 0 drops the concentration-gradient term of the energy flux (11),
-as §4 does; cg_flux = 1 keeps it.  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
+as §4 does; cg_flux = 1 keeps it.  The form switches are parameters too (symbolic/readings.py,
+FORM_SWITCHES): f0_mu, f3_nu, f3_rounded reach the coefficients, shear_54 = 1 integrates the
+velocity by (54) instead of (38).  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 3642de52a64170a09b8e93c64835cbfd6be0d0c9d22907a64ea740918c691fca
+# INPUT_HASH: 6c24b1c998f005abea1a4bf89962a51672bb1bf01ad1c4ca3bdb304901cea6f7
 
 import numpy
 

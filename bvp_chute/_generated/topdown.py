@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: 0f86c3695f0826593c8a7ea967df54060185d5bacbed0465e25ef5109c2dcbf2
+# INPUT_HASH: a780dfb2df92568e2781a9a6e69cdbaf41ed7ed0db2482868da18deaf707dd0d
 
 import numpy
 

@@ -2,9 +2,9 @@
 
 The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46), (48), the
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
-both formulations (no flux option enters them).
+both formulations (no flux option enters them; q_sign = -1 gives (50) the sign it is printed with).
 """
-# INPUT_HASH: 13a440110cd18493715d6c6357d9d69566c6e74b5e3e360b3e8ef7fabddf3e06
+# INPUT_HASH: 65d6b5e5cff79265c152eedcacba4e86b4a2a4e66ad3f07174505f67c7310cc2
 
 import numpy
 
