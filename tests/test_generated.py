@@ -259,12 +259,12 @@ class Reference:
     digits by ``lambdify`` and their cancellation condition numbers (`_condition`).
     """
 
-    def __init__(self, rd, cg):
+    def __init__(self, rd, cg, switched=False):
         from symbolic import closures as Cl
         from symbolic import constitutive as C
         from symbolic import system as S
 
-        V = S.build_system(cg)
+        V = S.build_system(cg, switched)          # switched: with the form switches' parameters
         self.nu, self.z = C.nu, C.z
         self.chis = (C.chi, S.chi1, S.chi2)
         self.chi_exprs = tuple(Cl.chi_derivatives(rd))

@@ -176,6 +176,32 @@ def test_shear_rate_eq54_is_54():
     assert beta == 0.0 and u1 == pytest.approx(P.tan_a / (F1_0 * P.cos_a), rel=RTOL)
 
 
+@pytest.mark.parametrize("form", ["overburden", "height"])
+def test_the_generated_system_with_every_printed_form_is_the_written_out_sympy(form, rng):
+    """rhs, Jacobian, boundary residuals and their Jacobians, generated with every form switch at its
+    printed value, against ``build_system(switched=True)`` written out in (nu, z, chi, chi', chi'') and
+    evaluated by mpmath at 40 digits (the check test_generated.py makes of the derived system)."""
+    from test_generated import FORMS_PRINTED, Reference, _agrees, _module, random_params, random_states
+    mod, ref = _module("ma_ahmadi"), Reference("ma_ahmadi", False, switched=True)
+    rhs, jac = getattr(mod, f"rhs_{form}"), getattr(mod, f"jac_{form}")
+    bc, bc_jac = getattr(mod, f"bc_{form}"), getattr(mod, f"bc_jac_{form}")
+    for _ in range(2):
+        p = random_params(rng, False, FORMS_PRINTED)
+        t, y = random_states(rng, form, 3)
+        got_f, got_J = rhs(t, y, p), jac(t, y, p)
+        for k in range(y.shape[1]):
+            args = (t[k], *y[:, k], *p)
+            _agrees(ref, ("rhs", form), args, got_f[:, k], f"rhs_{form} at {y[:, k]}")
+            _agrees(ref, ("jac", form), args, got_J[:, :, k], f"jac_{form} at {y[:, k]}")
+        _, ya = random_states(rng, form, 1)
+        _, yb = random_states(rng, form, 1)
+        ya, yb = ya[:, 0], yb[:, 0]
+        args = (*ya, *yb, *p)
+        _agrees(ref, ("bc", form), args, bc(ya, yb, p), f"bc_{form} at ya={ya}")
+        dya, dyb = bc_jac(ya, yb, p)
+        _agrees(ref, ("bcjac", form), args, np.hstack([dya.ravel(), dyb.ravel()]), f"bc_jac_{form} at ya={ya}")
+
+
 # ---------------------------------------------------------------------------
 # 2. Jacobians with every switch at its printed value
 # ---------------------------------------------------------------------------
