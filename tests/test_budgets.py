@@ -151,3 +151,10 @@ def test_every_extremes_outcome_has_a_colour_and_draws(tmp_path):
     path = xio.plot(rows, tmp_path / "x.png", "every outcome")
     assert path.stat().st_size > 5_000
     assert sum(xio.counts(rows).values()) == len(OUTCOMES)
+
+
+def test_starts_given_to_the_census_are_refused_not_ignored():
+    """bench's collocation timings once ran the census because find_all ignored its start."""
+    from bvp_chute.studies.multiplicity import find_all
+    with pytest.raises(ValueError, match="method='starts'"):
+        find_all(BUILTIN["fig9"], nu_starts=(0.05,))

@@ -108,6 +108,12 @@ COMMANDS = {
         slow("every reading against the paper's pairs; test_reproduce.py checks the stated numbers"),
     ("README.md", "python validation/readings_solvability.py"):
         slow("which cases flow, per reading; test_reproduce.py"),
+    ("README.md", "python validation/bulk_forms.py"):
+        slow("the bound and the census under the printed bulk forms; test_switches.py checks the bound's switch"),
+    ("README.md", "python validation/census_vs_starts.py"):
+        slow("the census against the starts on 81 cases (about 8 min); test_census.py checks the states it found"),
+    ("README.md", "python validation/census_convergence.py"):
+        slow("the census's convergence; test_census.py checks the start against a smaller epsilon"),
     ("README.md", "python validation/dense_frictional_cases.py"):
         slow("the energy budgets of figures 3-5; test_energy.py"),
     ("README.md", "python validation/paper_scheme_report.py"):

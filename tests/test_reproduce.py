@@ -26,7 +26,6 @@ from bvp_chute.reproduce.run import run_group
 from bvp_chute.reproduce.states import CaseResult, StateRecord
 from bvp_chute.solve import Problem, existence_bound
 
-QUICK_STARTS = dict(nu_starts=(0.05, 0.25, 0.52, 0.63), w_factors=(1.0,))
 
 
 def _flows(scene, **kw):
@@ -45,7 +44,7 @@ def test_excluded_scenes_have_no_flowing_state(name, reading, alpha, case):
     sc = BUILTIN[name].with_(height=None, holdup=8.0, alpha_deg=alpha, model=ModelOptions.preset(reading))
     b = existence_bound(Problem.from_scene(sc))
     assert b.case == case and b.excludes(8.0) and b.excludes(1e3)
-    assert _flows(sc, **QUICK_STARTS) == []
+    assert _flows(sc) == []
 
 
 def test_figure_5_is_below_the_minimum_holdup():
@@ -55,14 +54,14 @@ def test_figure_5_is_below_the_minimum_holdup():
     assert b.case == "min_holdup" and b.ratio_range[1] < 1
     assert b.min_holdup > sc.holdup and b.excludes(sc.holdup) and not b.excludes(2 * b.min_holdup)
     assert "m_min = " in b.statement
-    assert _flows(sc, **QUICK_STARTS) == []
+    assert _flows(sc) == []
 
 
 @pytest.mark.parametrize("name, reading", [("fig9", "derived"), ("fig10", "derived"), ("fig10", "printed")])
 def test_flowing_states_are_never_excluded(name, reading):
     sc = BUILTIN[name].with_(model=ModelOptions.preset(reading))
     b = existence_bound(Problem.from_scene(sc))
-    flows = _flows(sc, **QUICK_STARTS)
+    flows = _flows(sc)
     assert flows, "these cases have flowing states (validation/REPORT.md)"
     for s in flows:
         assert not b.excludes(s.holdup)

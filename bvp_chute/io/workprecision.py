@@ -69,13 +69,17 @@ def plot(res, path: Path) -> Path:
     from matplotlib.lines import Line2D
     handles = [Line2D([], [], ls="-", ms=4, label=m, **STYLE[m]) for m in METHODS]
     handles.append(Line2D([], [], color="0.5", ls=":", lw=1, label="reference accuracy (its change from tol 1e-9)"))
-    narrow = ncol == 1                       # one state (--quick): the legend and the title in two lines
-    fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.95 if narrow else 0.955),
-               ncol=2 if narrow else 4, fontsize=7, frameon=False)
+    narrow = ncol == 1                       # one state (--quick): the title in two lines, the legend below
+    if narrow:
+        fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=2, fontsize=7,
+                   frameon=False)
+    else:
+        fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.955), ncol=4, fontsize=7,
+                   frameon=False)
     sep = "\n" if narrow else " "
     fig.suptitle(f"Work-precision: collocation tol 1e-3 ... 1e-10,{sep}§5 scheme n = 50 ... 1600 (median of "
                  f"{res['repeats']} interleaved runs)", fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.86 if narrow else 0.92))
+    fig.tight_layout(rect=(0, 0.09, 1, 0.93) if narrow else (0, 0, 1, 0.92))
     return runlog.save_figure(fig, path, dpi=110, bbox_inches="tight")
 
 

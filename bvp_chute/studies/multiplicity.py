@@ -55,7 +55,7 @@ METHODS = ("census", "starts")
 
 
 def find_all(scene: Scene, options: SolverOptions | None = None, rtol: float = 1e-5,
-             nu_starts=NU_STARTS, w_factors=W_FACTORS, executor=None, method: str = "census") -> list[Solution]:
+             nu_starts=None, w_factors=None, executor=None, method: str = "census") -> list[Solution]:
     """The steady states of ``scene`` (holdup given), sorted by max nu.
 
     ``method="census"`` (the default): every steady state, from the census
@@ -74,6 +74,11 @@ def find_all(scene: Scene, options: SolverOptions | None = None, rtol: float = 1
         raise ValueError(f"scene {scene.name!r} gives a height; find_all needs a holdup")
     if method not in METHODS:
         raise ValueError(f"method = {method!r} is not valid; allowed: {', '.join(map(repr, METHODS))}")
+    if method == "census" and (nu_starts is not None or w_factors is not None):
+        raise ValueError("nu_starts and w_factors choose the starts of method='starts'; with method='census' "
+                         "(the default) there are no starts: pass method='starts' to use them")
+    nu_starts = NU_STARTS if nu_starts is None else nu_starts
+    w_factors = W_FACTORS if w_factors is None else w_factors
     if method == "census":
         c = census(scene, solver=options)
         sols = []

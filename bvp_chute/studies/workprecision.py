@@ -75,7 +75,8 @@ def _colloc(name, tol, jacobian):
     opt = SolverOptions(tol=tol, jacobian=jacobian, **STUDY_OPTIONS)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
-        sols = [s for s in find_all(_scene(name), opt, nu_starts=(nu_c,), w_factors=(wf,)) if s.success]
+        sols = [s for s in find_all(_scene(name), opt, nu_starts=(nu_c,), w_factors=(wf,), method="starts")
+                if s.success]
     return sols[0] if sols else None
 
 
