@@ -73,9 +73,18 @@ def test_topdown_rates_are_the_collocation_rates_in_another_variable(reading, cg
     assert np.allclose(dq_ds, -f_ob[3], rtol=1e-10, atol=1e-12)
 
 
-@pytest.mark.parametrize("cg", [False, True])
-def test_topdown_jacobian_against_differences(cg):
-    sc = _scene("fig10", model=replace(ModelOptions.preset("printed"), concentration_gradient_flux=cg))
+#: every computable printed form at once (tests/test_switches.py tests each alone)
+PRINTED_FORMS = dict(f0_collision="mu", f3_bracket="nu_chi", f3_coefficient="printed",
+                     wall_energy_sign="printed", shear_rate="eq54")
+
+
+@pytest.mark.parametrize("scene, model", [
+    ("fig10", replace(ModelOptions.preset("printed"), concentration_gradient_flux=False)),
+    ("fig10", replace(ModelOptions.preset("printed"), concentration_gradient_flux=True)),
+    ("fig14_mu0.3", ModelOptions(**PRINTED_FORMS)),
+], ids=["printed", "printed-cg", "fig14-every-printed-form"])
+def test_topdown_jacobian_against_differences(scene, model):
+    sc = _scene(scene, model=model)
     td = TopDown(sc)
     rng = np.random.default_rng(2)
     y = np.array([rng.uniform(-6, 6, 12), rng.uniform(-0.3, 0.3, 12), np.zeros(12), np.ones(12), np.zeros(12)])

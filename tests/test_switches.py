@@ -217,21 +217,11 @@ def test_every_form_parameter_enters_the_one_generated_system():
     assert [P.p[INDEX[n]] for n in FORM_SWITCHES] == [1.0, 1.0, 1.0, -1.0, 1.0]
 
 
-def test_the_census_jacobian_and_wall_derivative_with_every_printed_form():
+def test_the_census_wall_derivative_with_every_printed_form():
+    """(The census Jacobian with every printed form: tests/test_census.py.)"""
     from bvp_chute.solve.topdown import TopDown
     sc = BUILTIN["fig14_mu0.3"].with_(model=ModelOptions(**PRINTED_FORMS))
     td = TopDown(sc)
-    rng = np.random.default_rng(5)
-    y = np.array([rng.uniform(-6, 6, 12), rng.uniform(-0.3, 0.3, 12), np.zeros(12), np.ones(12), np.zeros(12)])
-    s = rng.uniform(-2, 2, 12)
-    J = td.jac(s, y)
-    for j in range(2):
-        h = 1e-6 * np.maximum(1.0, np.abs(y[j]))
-        yp, ym = y.copy(), y.copy()
-        yp[j] += h
-        ym[j] -= h
-        fd = (td.rhs(s, yp)[:2] - td.rhs(s, ym)[:2]) / (2 * h)
-        assert np.allclose(J[:, j], fd, rtol=1e-6, atol=1e-8), j
     phi = np.linspace(-9.0, 12.0, 31)
     s = np.linspace(-2.0, 2.0, 31)
     Qh = np.linspace(-0.2, 0.3, 31)
