@@ -11,7 +11,6 @@ import csv
 import importlib.util
 import json
 import math
-import re
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +21,7 @@ DEM = ROOT / "validation" / "dem"
 DATA = DEM / "data"
 FIGURES = DEM / "figures"
 READINGS = ("derived", "printed", "paper_fit")
-STATE_CLASSES = ("flowing", "plug", "nonphysical")
+STATE_CLASSES = ("flowing", "plug", "nonphysical", "static")
 #: the re-solved state agrees with its committed row to this (relative)
 RESOLVE_RTOL = 1e-6
 
@@ -169,22 +168,17 @@ def _resolve_row(doc, case, reading, state):
 
 
 def test_one_state_resolves_to_its_row(doc):
-    """fig9's scene under ``derived``: its first state, re-solved from the start that reached it."""
-    from bvp_chute.reproduce.states import record
-    from bvp_chute.studies.multiplicity import find_all
+    """fig9's scene under ``derived``: its first state, found again by the census and measured again."""
+    from bvp_chute.reproduce.states import solve_case
 
     cmp = _load("compare")
     row = _resolve_row(doc, "fig9_scene_m2.461", "derived", 1)
-    assert row["source"] == "multiplicity search"
-    m = re.fullmatch(r"nu_c=([0-9.e+-]+), w x ([0-9.e+-]+)", row["guess"])
-    assert m, row["guess"]
+    assert row["source"] == "census"
     meta = dem_data.load_case("fig9_scene_m2.461")["meta"]
     sc = cmp.model_scene(meta, reading="derived")
     with np.errstate(all="ignore"):
-        sols = [s for s in find_all(sc, nu_starts=(float(m[1]),), w_factors=(float(m[2]),), method="starts")
-                if s.status == "converged"]
-    assert len(sols) == 1
-    rec = record(sols[0])
+        res = solve_case(sc, "derived", extras=False)
+    rec = sorted(res.states, key=lambda r: r.H["0.01"])[0]
     got = cmp.state_numbers(rec)
     assert rec.verdict == row["model_class"]
     for q in ("slip", "surface_velocity", "mean_velocity", "bulk_nu", "mean_nu", "H", "flow_rate"):

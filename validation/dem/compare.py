@@ -162,13 +162,15 @@ def _grid_mean(eta, f, a, b, n=2001):
 
 def state_numbers(rec) -> dict:
     """The DEM analysis' numbers measured on one model state (a StateRecord), DEM definitions."""
-    pr = rec.profile
-    eta, u, nu = (np.asarray(pr[k], dtype=float) for k in ("eta", "u", "nu"))
+    pr = rec.profile or {}
     H = rec.H["0.01"]
     out = {"slip": rec.slip, "u_top": rec.surface_velocity, "flow_rate": rec.flow_rate, "H": H,
            "H_1e-3": rec.H["0.001"], "holdup": rec.holdup, "max_nu": rec.max_nu, "wall_nu": rec.wall_nu,
            "mean_velocity": rec.flow_rate / rec.holdup, "mean_nu": rec.holdup / H if H > 0 else math.nan,
            "bulk_nu": math.nan, "surface_velocity": math.nan}
+    if "eta" not in pr:           # a static column: the census's scalars, no profile to measure
+        return out
+    eta, u, nu = (np.asarray(pr[k], dtype=float) for k in ("eta", "u", "nu"))
     if math.isfinite(H) and H > 1.0 and eta[-1] >= H - 1e-9:
         out["bulk_nu"] = _grid_mean(eta, nu, 0.25 * H, 0.75 * H)
         x = np.linspace(H - 1.0, H, 2001)
@@ -213,7 +215,9 @@ def _strategy(scene: Scene, reading: str, cache_dir=None) -> tuple:
             return d["summary"], (None if d["record"] is None else StateRecord(**d["record"]))
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
-        s = solve(sc, SolverOptions(), search="starts")     # the multi-start strategy, beside the census
+        # the multi-start strategy, beside the census; without its wall-clock budgets, so that what it
+        # reaches does not depend on the machine's load
+        s = solve(sc, SolverOptions(time_budget=1e6, attempt_seconds=1e6), search="starts")
     starts = _start_statuses(s)
     summary = {"status": s.status, "verdict": s.verdict, "message": s.message, "starts": starts,
                "all_starts_static_bed": bool(starts) and all(v == "static_bed" for v in starts.values())}
@@ -366,7 +370,8 @@ def _profile_figure(name, case, found_by_reading, path):
 _DEM_MARK = {"steady": ("o", "tab:green", "steady"), "transient": ("D", "gold", "transient (no verdict)"),
              "accelerating": ("^", "tab:red", "accelerating"), "stopped": ("s", "k", "stopped")}
 _MODEL_MARK = {"flowing": ("o", "tab:green", "flowing state"), "plug": ("X", "0.45", "plug only"),
-               "nonphysical": ("P", "0.65", "nonphysical only"), "none": ("o", "none", "nothing converged")}
+               "nonphysical": ("P", "0.65", "nonphysical only"), "static": ("s", "0.8", "static column only"),
+               "none": ("o", "none", "no steady state (census)")}
 
 
 def _alpha_figure(alpha_range, path):
@@ -402,7 +407,7 @@ def _alpha_figure(alpha_range, path):
     h = [Line2D([], [], marker=m, color=c, ls="none", ms=9, label="DEM " + lab) for m, c, lab in _DEM_MARK.values()]
     h += [Line2D([], [], marker=m, color=c, ls="none", ms=9, label="model: " + lab)
           for k, (m, c, lab) in _MODEL_MARK.items() if k != "none"]
-    h += [Line2D([], [], marker="o", mfc="none", mec="0.3", ls="none", ms=9, label="model: nothing converged"),
+    h += [Line2D([], [], marker="o", mfc="none", mec="0.3", ls="none", ms=9, label="model: no steady state (census)"),
           Line2D([], [], marker="v", color="saddlebrown", ls="none", ms=6,
                  label="model: every start of the strategy ends as a static bed")]
     fig.legend(handles=h, loc="lower center", ncol=3, fontsize=8.5, frameon=False)
@@ -437,7 +442,7 @@ def _class_cell(r):
     if r["model_class"] != "none":
         return r["model_class"]
     st = r["strategy_status"]
-    return f"nothing converged (strategy: {st})" if st else "nothing converged"
+    return f"no steady state (census; the starts: {st})" if st else "no steady state (census)"
 
 
 def _case_table(doc) -> list[str]:
@@ -471,7 +476,7 @@ def _alpha_table(doc) -> list[str]:
             cells = []
             for rd in doc["readings"]:
                 v = d["model"][rd][k]
-                cell = ", ".join(v["classes"]) if v["classes"] else "nothing"
+                cell = ", ".join(v["classes"]) if v["classes"] else "none"
                 if v.get("all_starts_static_bed"):
                     cell += " (every start a static bed)"
                 cells.append(cell)
@@ -502,10 +507,9 @@ def _findings(doc) -> list[str]:
         out.append(f"- **Existence, DEM steady ({len(steady)} runs), `{rd}`:** a flowing model state in "
                    f"{len(fl)} of {len(steady)}" + (f" ({', '.join(fl)})" if fl else "")
                    + (f"; only rejected states in {', '.join(other)}" if other else "")
-                   + f"; nothing converged in {len(steady) - len(fl) - len(other)}"
+                   + f"; no steady state (census) in {len(steady) - len(fl) - len(other)}"
                    + (f" (in {sum(cases[c]['readings'][rd]['strategy'].get('all_starts_static_bed', False) for c in steady)}"
-                      " of them every start of the solver collapses to a packed static bed: the model "
-                      "holds the bed at rest where DEM flows; a search that finds nothing is not a proof)"
+                      " of them every start of the multi-start solver collapses to a packed static bed as well)"
                       if any(cases[c]['readings'][rd]['strategy'].get('all_starts_static_bed', False) for c in steady)
                       else "") + ".")
     # numbers where both exist
@@ -537,7 +541,7 @@ def _findings(doc) -> list[str]:
                     f"{r['model_class']} (H {_g(r['model_H'])}, bulk nu {_g(r['model_bulk_nu'])}, slip "
                     f"{_g(r['model_slip'])}, mean u {_g(r['model_mean_velocity'])})" for r in rows))
             else:
-                parts.append(f"`{rd}`: nothing converged")
+                parts.append(f"`{rd}`: no steady state (census)")
         d = v["dem"]
         out.append(f"- **{c}: DEM {v['dem_verdict']}, no steady profile to compare.** Over its last window the "
                    f"DEM layer has H {_g(d['H'])}, bulk nu {_g(d['bulk_nu'])}, slip {_g(d['slip'])}, mean u "
@@ -547,7 +551,7 @@ def _findings(doc) -> list[str]:
         parts = []
         for rd in doc["readings"]:
             r = v["readings"][rd]
-            parts.append(f"`{rd}`: {r['best_class'] if r['best_class'] != 'none' else 'nothing converged'}"
+            parts.append(f"`{rd}`: {r['best_class'] if r['best_class'] != 'none' else 'no steady state (census)'}"
                          + ("; every start a static bed" if r["strategy"].get("all_starts_static_bed") else ""))
         out.append(f"- **{c}: DEM stopped.** The model: " + "; ".join(parts) + ".")
     return out
@@ -570,7 +574,7 @@ def report_section(doc) -> str:
              f"- Friction: {doc['model_friction']}.",
              f"- Heights: {doc['height_origin']} (holdup_below_eta0 = "
              f"{doc['holdup_below_eta0_range'][0]:.2g} to {doc['holdup_below_eta0_range'][1]:.2g}.)",
-             "- States: " + doc["search"] + "; each converged state is classed flowing, plug or nonphysical.",
+             "- States: " + doc["search"] + "; each state is classed flowing, plug, nonphysical or static (a frozen column).",
              "- Numbers measured on the model states with the DEM's definitions: "
              + "; ".join(f"{k}: {v}" for k, v in doc["definitions"].items() if k != "rel_") + ".",
              f"- In the tables a model number carries its relative difference (model - DEM)/|DEM|; "
@@ -595,7 +599,7 @@ def report_section(doc) -> str:
         for case, rd, sh in keys:
             rs = [r for r in sens if (r["case"], r["reading"], r["s_hat"]) == (case, rd, sh)]
             cell = ", ".join(f"{r['model_class']} (H {_g(r['model_H'])}, slip {_g(r['model_slip'])}, bulk nu "
-                             f"{_g(r['model_bulk_nu'])})" if r["model_class"] != "none" else "nothing converged"
+                             f"{_g(r['model_bulk_nu'])})" if r["model_class"] != "none" else "no steady state (census)"
                              for r in rs)
             lines.append(f"| {case} | `{rd}` | {sh:.3g} | {cell} |")
         lines.append("")
@@ -608,7 +612,7 @@ def report_section(doc) -> str:
                      f"slip {_g(wal['dem']['slip'])}, mean u {_g(wal['dem']['mean_velocity'])}); its bulk nu and "
                      "slip describe that layered state, not the disordered flow the kinetic theory assumes, so a "
                      "model state there would not be a like-for-like comparison either; the model (wall s_hat = 0, "
-                     f"d_hat = 10 as in the paper's figure 6) reaches: {got.replace('none', 'nothing')}.")
+                     f"d_hat = 10 as in the paper's figure 6) reaches: {got.replace('none', 'no steady state (census)')}.")
     lines += [
               "- **Not compared:** rotational energy (the DEM's k is translational, as the model's), and any "
               "case beyond the committed runs (no second seed or larger box in DEM)."]
