@@ -66,7 +66,7 @@ def census_cell(task):
     t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        c = census(sc, holdup=sc.holdup) if sc.holdup is not None else census(sc, height=sc.height)
+        c = census(sc)                       # at the scene's holdup, or its height
     confirmed = [st for st in c.states if not st.flag]
     return dict(set=name, reading=reading, f0_collision=f0, flowing=sum(st.verdict == "flowing" for st in confirmed),
                 others=[st.verdict for st in confirmed if st.verdict != "flowing"],

@@ -53,7 +53,7 @@ def solve_set(args):
     t = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        c = census(sc, holdup=sc.holdup) if sc.holdup is not None else census(sc, height=sc.height)
+        c = census(sc)                       # at the scene's holdup, or its height
     states = [(st.verdict + (" (unconfirmed)" if st.flag else ""), st.height[1e-2], st.mean_nu[1e-2],
                st.slip_velocity) for st in c.states]
     verdict = next((v for v in ORDER if any(st[0] == v for st in states)),

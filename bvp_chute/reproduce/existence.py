@@ -67,7 +67,7 @@ def solver_scan(reading: str, s_hat: float, alphas=SOLVER_ALPHAS, holdup: float 
             s = st.solution
             if s is not None and s.status == "converged":
                 found.append((s.verdict, s.state.height[1e-2], s.state.slip_velocity))
-            elif st.verdict == "static" and s is not None and s.status == "static_bed":
+            elif st.confirmed_static:
                 found.append(("static", st.height[1e-2], st.slip_velocity))
         verdicts.append(next((v for v in ORDER if any(f[0] == v for f in found)), "nothing"))
         details.append(found)

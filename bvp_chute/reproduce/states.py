@@ -240,10 +240,6 @@ def static_record(st) -> StateRecord:
                        max_nu=_f(st.max_nu), guess=f"census w_top={st.w_top:.10g}", metrics={}, profile={})
 
 
-def _static(st) -> bool:
-    return st.verdict == "static" and st.solution is not None and st.solution.status == "static_bed"
-
-
 def _at_holdup(scene: Scene, holdup: float) -> Scene:
     return scene.with_(height=None, holdup=float(holdup))
 
@@ -256,9 +252,9 @@ def find_states(scene: Scene, opt: SolverOptions) -> tuple[list, list, str]:
     note is the census's verdict when no state converged, or names the states that did not."""
     c = census(scene, solver=opt)
     sols = [st.solution for st in c.states if st.solution is not None and st.solution.status == "converged"]
-    statics = [static_record(st) for st in c.states if _static(st)]
+    statics = [static_record(st) for st in c.states if st.confirmed_static]
     if sols or statics:
-        left = [st for st in c.states if not _static(st) and not (st.solution is not None
+        left = [st for st in c.states if not st.confirmed_static and not (st.solution is not None
                                                                    and st.solution.status == "converged")]
         return sols, statics, "; ".join(f"unconfirmed census state w_top={st.w_top:.6g}: {st.flag}" for st in left)
     return [], [], census_verdict(c)

@@ -143,6 +143,12 @@ class CensusState(FlowScalars):
     def flowing(self) -> bool:
         return self.verdict == "flowing"
 
+    @property
+    def confirmed_static(self) -> bool:
+        """A static column whose collocation polish collapsed to a static bed too (status
+        ``static_bed``): a state of its own, with the census's numbers only."""
+        return self.verdict == "static" and self.solution is not None and self.solution.status == "static_bed"
+
     def summary(self) -> dict:
         """JSON-ready scalars (the ``--json`` ``states`` entries)."""
         def f(v):

@@ -179,8 +179,7 @@ def census_solution(c, t0=None) -> Solution:
             "this": None if pick is None else c.states.index(pick) + 1,
             "certificate": c.certificate, "how": how}
     wall = (time.perf_counter() - t0) if t0 is not None else math.nan
-    statics = [st for st in c.states if st.verdict == "static" and st.solution is not None
-               and st.solution.status == "static_bed"]
+    statics = [st for st in c.states if st.confirmed_static]
     if pick is None and statics:
         # no state flows or converged: a static column that collocation confirms is the answer
         st = statics[-1]
