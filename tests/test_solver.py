@@ -179,7 +179,8 @@ def test_status_not_converged():
 def test_status_continuation_failed():
     # figure 4's dense frictional case: every start falls to the static bed (see validation/); the
     # multi-start search (search="starts") reports it as a failed continuation
-    s = solve(BUILTIN["fig4"], SolverOptions(guesses=("dense", "dilute")), search="starts")
+    s = solve(BUILTIN["fig4"], SolverOptions(guesses=("dense", "dilute"), time_budget=1e6, attempt_seconds=1e6),
+              search="starts")                                    # no wall-clock budget: load-independent
     assert s.status == "continuation_failed" and not s.success
     assert "continuation" in s.message
     assert any(a[0].startswith("holdup x") for a in s.attempts)
@@ -224,7 +225,9 @@ def test_height_target_end_to_end():
     at exactly that height (the secant's tolerance 1e-8), its balances closed."""
     from bvp_chute import ModelOptions
     sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed"))
-    for s in (solve(sc, search="starts"), solve(sc)):                # the secant, and the census
+    # the secant (no wall-clock budget: the same path under any load; it once ran out of its 10 s
+    # beside another job), and the census
+    for s in (solve(sc, SolverOptions(time_budget=1e6, attempt_seconds=1e6), search="starts"), solve(sc)):
         _check_balances(s)
         assert s.scene.height == 20.0 and s.height[1e-2] == pytest.approx(20.0, rel=1e-8)
         assert s.holdup == pytest.approx(s.mean_nu[1e-2] * 20.0, rel=1e-3)     # nearly all the material below H
