@@ -346,3 +346,13 @@ def test_a_static_column_is_a_state_of_its_own_not_a_missing_one():
     rec = case.states[0]
     assert rec.profile == {} and rec.slip == pytest.approx(st.slip_velocity, rel=1e-12)
     assert any(f"below {FROZEN_W:g}" in r for r in rec.reasons)
+
+
+def test_bracketed_root_finds_each_root_inside_its_bracket():
+    """The extremum search of a near-tangent pair (the zero of dr/ds in a step): a vectorised
+    bracketed root, checked on roots known in closed form, one of them at an end's steep side."""
+    from bvp_chute.solve.census import _bracketed_root
+    c = np.array([2.0, 0.5, 1e-6, 7.9])
+    x = _bracketed_root(lambda x: x**3 - c, np.zeros(4), np.full(4, 2.0))
+    assert np.allclose(x, np.cbrt(c), rtol=1e-12, atol=1e-13)
+    assert np.all((x >= 0) & (x <= 2.0))

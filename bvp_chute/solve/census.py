@@ -855,9 +855,9 @@ def _zeros_along(td, fl, cols, s_lo, s_hi):
 
     Every sign change of r between two nodes is one.  Where r keeps its sign at both ends of a step
     but its slope changes sign toward zero inside, the step may hold a near-tangent pair: the
-    extremum of r inside the step is found on the re-stepped trajectory (golden section, to 1e-13 of
-    the step) and, if r changes sign there, the step is split at it into two brackets (a pair
-    between two nodes is not lost)."""
+    extremum of r inside the step is found on the re-stepped trajectory (the zero of dr/ds by
+    :func:`_bracketed_root`, to 1e-13 of the step) and, if r changes sign there, the step is split
+    at it into two brackets (a pair between two nodes is not lost)."""
     cols = np.asarray(cols, dtype=int)
     r, drds = _node_residuals(td, fl, cols)
     S = fl.s[:, cols]
@@ -885,33 +885,14 @@ def _zeros_along(td, fl, cols, s_lo, s_hi):
         sg = np.array([c[3] for c in cand])
         fn = _residual_fn(td)
 
-        def g(x):                                    # sign(r at the ends) r: its minimum is the extremum
+        def g(x):                                    # (sign(r at the ends) r, dr/ds)
             y = restep(td, fl, cc, x)
             with np.errstate(all="ignore"):
-                return sg * fn(x, y, td.rhs(x, y[:5]))[0]
+                r_, d_ = fn(x, y, td.rhs(x, y[:5]))
+            return sg * r_, d_
 
-        gr = 0.5 * (math.sqrt(5.0) - 1.0)
-        a, b = lo.copy(), hi.copy()
-        x1, x2 = b - gr * (b - a), a + gr * (b - a)
-        f1, f2 = g(x1), g(x2)
-        for _ in range(80):
-            left = f1 < f2
-            b = np.where(left, x2, b)
-            a = np.where(left, a, x1)
-            x2n = np.where(left, x1, a + gr * (b - a))
-            x1n = np.where(left, b - gr * (b - a), x2)
-            f2n = np.where(left, f1, np.nan)
-            f1n = np.where(left, np.nan, f2)
-            need1, need2 = np.isnan(f1n), np.isnan(f2n)
-            x1, x2 = x1n, x2n
-            if need1.any() or need2.any():
-                fx1, fx2 = g(x1), g(x2)
-                f1 = np.where(need1, fx1, f1n)
-                f2 = np.where(need2, fx2, f2n)
-            if np.all(b - a < 1e-13 * np.maximum(1.0, np.abs(a))):
-                break
-        xm = 0.5 * (a + b)
-        crossed = g(xm) < 0
+        xm = _bracketed_root(lambda x: g(x)[1], lo, hi)
+        crossed = g(xm)[0] < 0
         for k in np.nonzero(crossed)[0]:
             A += [lo[k], xm[k]]
             B += [xm[k], hi[k]]
@@ -922,6 +903,30 @@ def _zeros_along(td, fl, cols, s_lo, s_hi):
     z = _solve_in_s(td, fl, Cc, np.array(A), np.array(B), _residual_fn(td))
     keep = (z >= s_lo) & (z <= s_hi)
     return Cc[keep], z[keep]
+
+
+def _bracketed_root(h, a, b, tol=1e-13, iters=60):
+    """x in [a, b] with h(x) = 0, h changing sign on [a, b]: the Illinois variant of regula falsi,
+    vectorised (superlinear; the bracket is kept, so it cannot leave [a, b])."""
+    a, b = np.array(a, dtype=float), np.array(b, dtype=float)
+    fa, fb = h(a), h(b)
+    side = np.zeros(a.shape, dtype=int)
+    x = 0.5 * (a + b)
+    for _ in range(iters):
+        with np.errstate(all="ignore"):
+            x = np.where(fb != fa, (a * fb - b * fa) / (fb - fa), 0.5 * (a + b))
+        x = np.where(np.isfinite(x) & (x > a) & (x < b), x, 0.5 * (a + b))
+        fx = h(x)
+        left = np.sign(fx) == np.sign(fa)
+        # Illinois: halve the kept end's value when the same end is kept twice running
+        fb = np.where(left & (side == 1), 0.5 * fb, fb)
+        fa = np.where(~left & (side == -1), 0.5 * fa, fa)
+        a, fa = np.where(left, x, a), np.where(left, fx, fa)
+        b, fb = np.where(left, b, x), np.where(left, fb, fx)
+        side = np.where(left, 1, -1)
+        if np.all((b - a <= tol * np.maximum(1.0, np.abs(a))) | (fx == 0)):
+            break
+    return x
 
 
 def _link(lw, zeros):
