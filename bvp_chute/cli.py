@@ -192,7 +192,8 @@ def _parser():
     _command(sub, "report", "write the symbolic derivation report (needs sympy)")
     rp = sub.add_parser("reproduce", help="verify the paper figure by figure: solve every case under each "
                         "reading, draw the figures, check the stated numbers and conclusions; writes DIR/REPORT.md")
-    rp.add_argument("target", help="all, a figure (fig3 ... fig19) or a group (fig09_10, fig11_13, ...)")
+    rp.add_argument("target", help="all, a figure (fig3 ... fig19), a group (fig09_10, fig11_13, ...) or lattice "
+                    "(every combination of the switches against the stated numbers: DIR/results/lattice.*)")
     rp.add_argument("--out", default="out",
                     help="output folder (default ./out): DIR/REPORT.md, DIR/reproduce/figures, DIR/reproduce/data (`--out "
                     "validation` regenerates the committed report)")
@@ -200,6 +201,13 @@ def _parser():
                     help="run one reading only (default: derived, printed and paper_fit)")
     rp.add_argument("--cache", default=None,
                     help="folder of solved cases to reuse (default DIR/reproduce/.cache)")
+    rp.add_argument("--reduced", action="store_true",
+                    help="lattice only: hold shear_rate, f3_coefficient and wall_friction at their derived values "
+                    "(96 combinations instead of 768; what that skips is written with the results)")
+    rp.add_argument("--numbers", default=None,
+                    help="lattice only: the stated numbers to test, comma-separated (default all: meannu_fig4, "
+                    "w02_fig4, meannu_fig5, meannu_fig9, meannu_fig10, sharpw_fig7, sharpw_fig8, numu_fig14, "
+                    "numu_fig15, ksign_fig16)")
     _jobs_flag(rp, "parameter sets and existence scans solved side by side")
     for p in sub.choices.values():
         p.add_argument("--json", action="store_true",
@@ -887,11 +895,34 @@ def _cmd_extremes(args) -> int:
 def _cmd_reproduce(args) -> int:
     from .reproduce.cases import parse_target
     from .reproduce.report import reproduce
+    if args.target.strip().lower() == "lattice":
+        return _reproduce_lattice(args)
+    if args.reduced or args.numbers:
+        raise _Usage("--reduced and --numbers are not valid for this target; allowed: only with the target lattice")
     _checked(parse_target, args.target)
     jobs = _jobs(args)
     path = reproduce(args.target, _out_dir(args.out), reading=args.reading, cache_dir=args.cache,
                      quiet=args.quiet, jobs=jobs)
     print(f"wrote {path} and {path.parent / 'reproduce'}/")
+    return 0
+
+
+def _reproduce_lattice(args) -> int:
+    from .reproduce import lattice
+    from .studies.parallel import executor_for
+    jobs = _jobs(args)
+    out = _out_dir(args.out)
+    prog = Progress(0, "lattice", unit="model", quiet=args.quiet)
+    with executor_for(jobs) as ex:
+        nums = [n.strip() for n in args.numbers.split(",")] if args.numbers else None
+        if nums:
+            _checked(lattice.run_lattice_check, nums)
+        res = lattice.main(out, cache_dir=args.cache, executor=ex, progress=lambda m: prog.step(m),
+                           reduced=args.reduced, numbers=nums, command=" ".join(["chute", *_Run.argv]))
+    prog.close()
+    for line in res and lattice.summary_markdown(res)[:1]:
+        print(line)
+    print(f"wrote {', '.join(str(f) for f in res['files'])}")
     return 0
 
 

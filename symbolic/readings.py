@@ -14,10 +14,10 @@ from __future__ import annotations
 #: The switches a reading sets, in order.
 SWITCHES = ("b_reading", "b_length", "g2_prefactor", "wall_friction")
 
-#: Switches between a derived form and a printed one that contradicts it but can be computed.  No
-#: reading sets them: every reading (``printed`` too) takes the first, derived, value, and each is set
-#: on its own.  name -> (the parameter of the generated system, {value: its number}); the first
-#: value is the default.
+#: Switches between a derived form and a printed one that contradicts it but can be computed.  A
+#: reading takes the first, derived, value unless its ``forms`` say otherwise (``printed`` takes every
+#: printed one); each can also be set on its own.  name -> (the parameter of the generated system,
+#: {value: its number}); the first value is the default.
 FORM_SWITCHES = {
     "f0_collision": ("f0_mu", {"nu": 0.0, "mu": 1.0}),
     "f3_bracket": ("f3_nu", {"nu2_chi": 0.0, "nu_chi": 1.0}),
@@ -30,8 +30,7 @@ FORM_DEFAULTS = {k: next(iter(v)) for k, (_, v) in FORM_SWITCHES.items()}
 
 #: Misprints no reading uses and no switch offers: each is impossible or a convention that
 #: contradicts the laws it comes from (the errata table of the derivation report).  ``printed``
-#: keeps every other wall term as printed; the computable printed forms of the bulk and of the
-#: wall's energy flux are the switches of ``FORM_SWITCHES``.
+#: keeps every other term as printed, bulk and wall.
 UNREADABLE_MISPRINTS = (
     ("(17) sin(theta)", "cannot be computed: (1 + d_hat)/(1 + s_hat) exceeds 1 for every wall of the paper "
      "(1.43 for figure 3); the geometry of figure 1 gives (1 + s_hat)/(1 + d_hat)"),
@@ -41,11 +40,26 @@ UNREADABLE_MISPRINTS = (
      "lambda); t t + l l is used"),
 )
 
-#: name -> switches, kind, summary and (for ``printed``) the misprints it does not use.
+#: The one solidus rule ``printed`` applies to every inline fraction of the paper: a juxtaposed
+#: product after a solidus belongs to the denominator (a/bc = a/(bc)), the rule of the AIP and APS
+#: style manuals.  The only inline fractions with a product after the solidus are the two of (17),
+#: B = pi(1 + 5/8 nu chi)/12 sqrt 2: the rule reads both, 5/(8 nu chi) and /(12 sqrt 2), which is
+#: the grouping ``inverse``.  (Read left to right instead, both give (5/8) nu chi and sqrt 2/12:
+#: ``sqrt2_up``.  ``printed_wall`` mixes the two rules: (5/8) nu chi but /(12 sqrt 2).)
+SOLIDUS_RULE = ("a juxtaposed product after a solidus belongs to the denominator, a/bc = a/(bc) "
+                "(AIP and APS style); in (17) it gives B = pi(1 + 5/(8 nu chi))/(12 sqrt 2), the grouping 'inverse'")
+
+#: Every printed form of the bulk and of the wall's energy flux (the values ``printed`` takes).
+PRINTED_FORMS = {"f0_collision": "mu", "f3_bracket": "nu_chi", "f3_coefficient": "printed",
+                 "wall_energy_sign": "printed", "shear_rate": "eq54"}
+
+#: name -> switches, forms (the form switches it sets; the rest derived), kind, summary and (for the
+#: as-printed readings) the misprints it does not use.
 READINGS = {
     "derived": {
         "switches": {"b_reading": "inverse", "b_length": "d", "g2_prefactor": "sigma0_over_d",
                      "wall_friction": "paper"},
+        "forms": {},
         "kind": "derivation",
         "summary": "what the derivation decides: B = pi(1 + 5/(8 nu chi))/(12 sqrt 2), whose dilute limit "
                    "B nu chi -> 5 pi/(96 sqrt 2) = 0.1157 is the kinetic one (B14); B multiplies d/sigma_0 as "
@@ -54,18 +68,31 @@ READINGS = {
         "exceptions": (),
     },
     "printed": {
+        "switches": {"b_reading": "inverse", "b_length": "sigma", "g2_prefactor": "sigma0_over_sigma",
+                     "wall_friction": "paper"},
+        "forms": PRINTED_FORMS,
+        "kind": "as printed",
+        "summary": "every computable term as printed, bulk and wall, with one solidus rule (SOLIDUS_RULE): "
+                   "B = pi(1 + 5/(8 nu chi))/(12 sqrt 2) of (17), B sigma/sigma_0 as in (16) and (46), G2's "
+                   "prefactor sigma_0/sigma as in (46), 2 mu_w as in (15); 4 mu chi in F0 (34), nu chi and 0.1422 "
+                   "in F3 (37), the sign of (47)/(50), the shear rate of (54)",
+        "exceptions": UNREADABLE_MISPRINTS,
+    },
+    "printed_wall": {
         "switches": {"b_reading": "linear", "b_length": "sigma", "g2_prefactor": "sigma0_over_sigma",
                      "wall_friction": "paper"},
-        "kind": "as printed",
-        "summary": "every wall term as printed: B = pi(1 + (5/8) nu chi)/(12 sqrt 2) read literally, "
-                   "B sigma/sigma_0 as in (16) and (46), G2's prefactor sigma_0/sigma as in (46), 2 mu_w as "
-                   "in (15); the printed bulk forms (34), (37), (54) and the sign of (47)/(50) are switches of their own "
-                   "(FORM_SWITCHES), which it leaves derived",
+        "forms": {},
+        "kind": "as printed (wall only)",
+        "summary": "the derived bulk with the wall terms as printed: B = pi(1 + (5/8) nu chi)/(12 sqrt 2) (the "
+                   "solidus of 5/8 read left to right, that of /12 sqrt 2 not: two rules), B sigma/sigma_0 as in "
+                   "(16) and (46), G2's prefactor sigma_0/sigma as in (46), 2 mu_w as in (15); F0, F3, the sign "
+                   "of (50) and the shear rate derived (the reading called 'printed' before the lattice study)",
         "exceptions": UNREADABLE_MISPRINTS,
     },
     "paper_fit": {
         "switches": {"b_reading": "inverse", "b_length": "d", "g2_prefactor": "sigma0_over_sigma",
                      "wall_friction": "paper"},
+        "forms": {},
         "kind": "calibration",
         "summary": "a calibration, not a derivation: the combination of switches whose dense state of figure 10 "
                    "meets the paper's stated pair (H/d, mean nu) = (14, 0.444) with H taken at nu = 1e-3 (the "

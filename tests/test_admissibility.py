@@ -166,14 +166,14 @@ def test_an_up_slope_flow_is_not_a_success(tmp_path, monkeypatch, capsys):
     assert main(["scenes", "fig9"]) == 0
     text = capsys.readouterr().out.replace("alpha_deg = 20.7", "alpha_deg = 25.0")
     (tmp_path / "f25.toml").write_text(text)
-    rc = main(["solve", "f25.toml", "--reading", "printed", "--out", "o"])
+    rc = main(["solve", "f25.toml", "--reading", "printed_wall", "--out", "o"])
     out = capsys.readouterr().out
     d = _summary(tmp_path / "o")
     assert rc == 1 and d["success"] is False and d["admissibility"] == "nonphysical"
     assert d["slip_velocity"] is None and d["candidate"]["slip_velocity"] < 0
     assert "nonphysical" in out and (tmp_path / "o" / "profile.png").exists()
     assert len((tmp_path / "o" / "profile.csv").read_text().splitlines()) > 10     # the profile is kept
-    assert d["model"]["reading"] == "printed"
+    assert d["model"]["reading"] == "printed_wall"
 
 
 @pytest.mark.slow
@@ -182,7 +182,7 @@ def test_an_up_slope_flow_is_not_counted_by_all(tmp_path, monkeypatch, capsys):
     assert main(["scenes", "fig9"]) == 0
     text = capsys.readouterr().out.replace("alpha_deg = 20.7", "alpha_deg = 25.0")
     (tmp_path / "f25.toml").write_text(text)
-    rc = main(["solve", "f25.toml", "--reading", "printed", "--all", "--out", "a"])
+    rc = main(["solve", "f25.toml", "--reading", "printed_wall", "--all", "--out", "a"])
     out = capsys.readouterr().out
     assert rc == 1 and "0 distinct flowing steady state(s)" in out and "nonphysical" in out
     for sub in sorted((tmp_path / "a").glob("state_*")):
@@ -191,7 +191,7 @@ def test_an_up_slope_flow_is_not_counted_by_all(tmp_path, monkeypatch, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("reading", ["derived", "printed", "paper_fit"])
+@pytest.mark.parametrize("reading", ["derived", "printed", "printed_wall", "paper_fit"])
 @pytest.mark.parametrize("alpha", [24.0, 25.0])
 def test_no_preset_reports_a_success_with_negative_slip(reading, alpha, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)

@@ -17,7 +17,7 @@ from bvp_chute.solve.continuation import continue_in
 from bvp_chute.model.scenes import BUILTIN
 
 OPT = SolverOptions(continuation=False)
-PRINTED = ModelOptions(reading="printed")
+PRINTED = ModelOptions(reading="printed_wall")
 FIG9 = BUILTIN["fig9"].with_(model=PRINTED)
 
 
@@ -75,7 +75,7 @@ def test_branch_points_satisfy_the_balances(branches):
 def test_chute_branch_writes_csv_and_plot(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bvp_chute", "branch", "fig9", "--param", "alpha_deg",
                         "--range", "19:23", "--guess", "dense", "--max-points", "30", "--out", "b",
-                        "--reading", "printed"],
+                        "--reading", "printed_wall"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "fold at alpha_deg = 19.66" in p.stdout and "on a flowing part" in p.stdout
@@ -114,7 +114,7 @@ def test_multiplicity_search_finds_three_states_for_figure_11():
 @pytest.mark.slow          # 5 s: `solve --all` end to end is tested fast in test_plots.py
 def test_chute_solve_all_writes_each_state(tmp_path):
     p = subprocess.run([sys.executable, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", "a",
-                        "--reading", "printed"],
+                        "--reading", "printed_wall"],
                        cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stdout + p.stderr
     assert "2 distinct flowing steady state(s)" in p.stdout

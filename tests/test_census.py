@@ -46,7 +46,7 @@ def _scene(name, reading="derived", **changes):
 
 
 @pytest.mark.parametrize("cg", [False, True])
-@pytest.mark.parametrize("reading", ["derived", "printed"])
+@pytest.mark.parametrize("reading", ["derived", "printed", "printed_wall"])
 def test_topdown_rates_are_the_collocation_rates_in_another_variable(reading, cg):
     """d/ds of (phi, Qh, zeta, U) from the top-down system equals the overburden system's d/dx with
     x = ln(N0/N) = ln N0 - s (so d/ds = -d/dx), q = K/N = N Qh w and U = N Uh = -(u - const)."""
@@ -79,8 +79,8 @@ PRINTED_FORMS = dict(f0_collision="mu", f3_bracket="nu_chi", f3_coefficient="pri
 
 
 @pytest.mark.parametrize("scene, model", [
-    ("fig10", replace(ModelOptions.preset("printed"), concentration_gradient_flux=False)),
-    ("fig10", replace(ModelOptions.preset("printed"), concentration_gradient_flux=True)),
+    ("fig10", replace(ModelOptions.preset("printed_wall"), concentration_gradient_flux=False)),
+    ("fig10", replace(ModelOptions.preset("printed_wall"), concentration_gradient_flux=True)),
     ("fig14_mu0.3", ModelOptions(**PRINTED_FORMS)),
 ], ids=["printed", "printed-cg", "fig14-every-printed-form"])
 def test_topdown_jacobian_against_differences(scene, model):
@@ -99,7 +99,7 @@ def test_topdown_jacobian_against_differences(scene, model):
         assert np.allclose(J[:, j], fd, rtol=1e-6, atol=1e-8), j
 
 
-@pytest.mark.parametrize("reading", ["derived", "printed", "paper_fit"])
+@pytest.mark.parametrize("reading", ["derived", "printed", "printed_wall", "paper_fit"])
 def test_wall_residual_is_the_generated_wall_conditions_over_w(reading):
     """r = N Qh - R(nu) with R = (tan(alpha) u_w - 3/2 C_w w)/w: (50) with (49), from the wall module."""
     sc = _scene("fig9", reading)
@@ -181,7 +181,7 @@ def test_census_and_collocation_agree_and_classes_match():
 def test_the_states_a_multistart_search_found_at_figure_11():
     """Figure 11's scene at 18 deg, printed, holdup 8: the two flowing states with H(1e-2) 15.6 and
     16.9 that the report missed, and a third, nonphysical one (the wall drives it up the slope)."""
-    c = census(_scene("fig11_alpha18", "printed", holdup=8.0), options=FAST)
+    c = census(_scene("fig11_alpha18", "printed_wall", holdup=8.0), options=FAST)
     flows = [st for st in c.states if st.flowing]
     assert sorted(round(st.height[1e-2], 1) for st in flows) == [15.6, 16.9]
     assert [st.verdict for st in c.states].count("nonphysical") == 1
@@ -283,7 +283,7 @@ def test_no_state_where_the_energy_bound_proves_none():
 
 
 def test_the_census_depends_only_on_its_inputs():
-    sc = _scene("fig9", "printed")
+    sc = _scene("fig9", "printed_wall")
     a, b = census(sc, options=FAST), census(sc, options=FAST)
     assert [st.summary() for st in a.states] == [st.summary() for st in b.states]
     assert a.certificate == b.certificate
@@ -318,7 +318,7 @@ def test_a_height_state_by_the_edge_of_a_blow_up_is_found():
     it with every other set): the flowing state the multi-start search reaches (holdup 8.14369, slip
     0.745977) lies on a curve that leaves the holdup window through the edge of a blow-up, steep in
     w_top; the range census follows the curve there and the height census finds the state."""
-    c = census(_scene("fig3_s0.2", "printed"), options=FAST)
+    c = census(_scene("fig3_s0.2", "printed_wall"), options=FAST)
     flows = [st for st in c.states if st.verdict == "flowing"]
     assert len(flows) == 1 and flows[0].slip_velocity == pytest.approx(0.7459770678, rel=1e-6)
     assert flows[0].holdup == pytest.approx(8.143689042, rel=1e-6)
@@ -332,7 +332,7 @@ def test_a_static_column_is_a_state_of_its_own_not_a_missing_one():
     from bvp_chute import solve
     from bvp_chute.reproduce.states import solve_case
     from bvp_chute.solve.attempt import FROZEN_W
-    sc = BUILTIN["fig5"].with_(model=ModelOptions.preset("printed"))
+    sc = BUILTIN["fig5"].with_(model=ModelOptions.preset("printed_wall"))
     c = census(sc)
     assert [st.verdict for st in c.states] == ["static"]
     st = c.states[0]
@@ -341,7 +341,7 @@ def test_a_static_column_is_a_state_of_its_own_not_a_missing_one():
     sol = solve(sc)
     assert sol.status == "static_bed" and not sol.success
     assert "static column" in sol.message and sol.census["by_class"] == {"static": 1}
-    case = solve_case(BUILTIN["fig5"], "printed", extras=False)
+    case = solve_case(BUILTIN["fig5"], "printed_wall", extras=False)
     assert case.verdict == "static" and [r.verdict for r in case.states] == ["static"]
     rec = case.states[0]
     assert rec.profile == {} and rec.slip == pytest.approx(st.slip_velocity, rel=1e-12)

@@ -51,7 +51,7 @@ def test_bad_input_is_exit_2_and_writes_nothing(tmp_path, capsys, args, what):
 
 
 def test_solve_says_how_many_other_states_there_are(tmp_path, capsys):
-    rc = main(["solve", "fig9", "--reading", "printed", "--out", str(tmp_path / "s"), "--json"])
+    rc = main(["solve", "fig9", "--reading", "printed_wall", "--out", str(tmp_path / "s"), "--json"])
     res = _json(capsys)["result"]
     assert rc == 0
     cen = res["census"]

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 DEM = ROOT / "validation" / "dem"
 DATA = DEM / "data"
 FIGURES = DEM / "figures"
-READINGS = ("derived", "printed", "paper_fit")
+READINGS = ("derived", "printed_wall", "paper_fit")
 STATE_CLASSES = ("flowing", "plug", "nonphysical", "static")
 #: the re-solved state agrees with its committed row to this (relative)
 RESOLVE_RTOL = 1e-6

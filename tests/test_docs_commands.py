@@ -67,7 +67,7 @@ COMMANDS = {
     ("README.md", "chute sweep fig9 --param alpha_deg --values 20.7:21.7:3 --out sweep"): fast(),
     ("README.md", "chute crosscheck fig10 --out xc"):
         slow("two solvers on figure 10 (several seconds); the §5 scheme against collocation: test_paper_scheme.py"),
-    ("README.md", "chute branch fig9 --param alpha_deg --range 19:23 --guess dense --reading printed --out br"):
+    ("README.md", "chute branch fig9 --param alpha_deg --range 19:23 --guess dense --reading printed_wall --out br"):
         slow("a branch through a fold (about 25 s); test_cli.py::test_branch_without_a_start_says_which_start_has_a_"
              "state runs it without --reading printed, and test_plots.py a short branch"),
     ("README.md", "chute solve fig9 --all --out all"):
@@ -79,9 +79,9 @@ COMMANDS = {
         slow("the census at a holdup and the range drawn; test_census_cli.py runs it in process"),
     ("README.md", "chute census fig9 --holdup 0.1:20 --out census20"):
         slow("as chute census fig9 --holdup 0.1:20 above; test_census.py checks its folds and ends"),
-    ("README.md", "chute census fig11_alpha18 --reading printed --holdup 8 --out c11"):
+    ("README.md", "chute census fig11_alpha18 --reading printed_wall --holdup 8 --out c11"):
         slow("test_census.py::test_the_states_a_multistart_search_found_at_figure_11"),
-    ("README.md", "chute census fig11_alpha17 --reading printed --height 20 --out c17"):
+    ("README.md", "chute census fig11_alpha17 --reading printed_wall --height 20 --out c17"):
         slow("a height census; test_solver.py::test_height_target_end_to_end runs it through solve"),
     ("README.md", "chute plot out"): fast(),
     ("README.md", "chute plot out sweep --out both.png"): fast(),
@@ -91,6 +91,12 @@ COMMANDS = {
         slow("builds the derivation report (SymPy); test_report.py builds and checks it"),
     ("README.md", "chute reproduce fig10 --out rep"):
         slow("every reading's states of figure 10; test_reproduce.py checks the groups"),
+    ("README.md", "chute reproduce lattice --out validation/results --jobs 2"):
+        skip("about 2.4 h on two cores; test_lattice.py checks the merging, the pruning, the ranking and a rerun"),
+    ("README.md", "chute reproduce lattice --reduced --out validation/results --jobs 2"):
+        skip("about an hour on two cores (validation/results/lattice.md); test_lattice.py checks it in small"),
+    ("README.md", "chute reproduce lattice --reduced --numbers meannu_fig9,meannu_fig10 --out lat --jobs 2"):
+        slow("192 models of figures 9-10; test_lattice.py checks merging, pruning, ranking and a rerun fast"),
     ("README.md", "chute reproduce all --out validation --jobs 2"):
         skip("16 min on two cores; test_reproduce.py::test_reproduce_all (slow) builds the same report"),
     ("README.md", "chute bench --out bench"):
@@ -120,14 +126,14 @@ COMMANDS = {
         slow("the §5 scheme's fixed points; test_paper_scheme.py"),
     ("README.md", "python validation/paper_scheme_grid_refinement.py"):
         slow("the §5 scheme's order; test_paper_scheme.py"),
-    ("docs/tutorial.md", "chute solve fig10 --all --reading printed --out fig10_printed"):
+    ("docs/tutorial.md", "chute solve fig10 --all --reading printed_wall --out fig10_printed"):
         slow("the tutorial's (a), test_tutorial.py (slow) and test_plots.py's solve --all"),
     ("docs/tutorial.md", "chute solve fig10 --all --reading derived --out fig10_derived"):
         slow("the tutorial's (a), test_tutorial.py (slow) and test_plots.py's solve --all"),
     ("docs/tutorial.md", "chute reproduce fig10 --out rep10"): slow("test_reproduce.py checks the groups"),
-    ("docs/tutorial.md", "chute solve fig9 --all --reading printed --out fig9_printed"):
+    ("docs/tutorial.md", "chute solve fig9 --all --reading printed_wall --out fig9_printed"):
         slow("the tutorial's (b); test_plots.py's solve --all"),
-    ("docs/tutorial.md", "chute branch fig9 --param alpha_deg --range 19.2:22.6 --guess dense --reading printed "
+    ("docs/tutorial.md", "chute branch fig9 --param alpha_deg --range 19.2:22.6 --guess dense --reading printed_wall "
                          "--out branch9"):
         slow("the tutorial's (b) follows the same branch; test_plots.py a short one"),
     ("docs/tutorial.md", "chute crosscheck fig9 --out xc9"): slow("test_paper_scheme.py"),

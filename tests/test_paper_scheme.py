@@ -211,7 +211,7 @@ def test_scene_by_height_is_refused():
 def test_dense_state_is_an_unstable_fixed_point_the_stopping_rule_hides():
     """fig9's dense state (collocation) as start, Theta = 0.1: the paper's 1e-4 rule fires
     while the discrete residual is growing (validation/results/paper_scheme_report.md, C), under the printed reading."""
-    fig9 = BUILTIN["fig9"].with_(model=ModelOptions(reading="printed"))   # derived has no dense state here
+    fig9 = BUILTIN["fig9"].with_(model=ModelOptions(reading="printed_wall"))   # derived has no dense state here
     dense = solve(fig9, guess="dense")
     assert dense.success and dense.regime == "dense"
     r = solve_paper(fig9, PaperOptions(theta_w=0.1, theta_v=0.1, tol=1e-300, max_iter=150),

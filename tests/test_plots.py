@@ -67,12 +67,12 @@ def test_plot_overlays_two_folders(saved, no_solving, capsys):
 
 
 def test_an_overlay_names_each_curves_reading_and_class(saved, capsys):
-    assert _run(["solve", "fig9", "--reading", "printed", "--out", "pr", "--quiet"], saved) == 0
+    assert _run(["solve", "fig9", "--reading", "printed_wall", "--out", "pr", "--quiet"], saved) == 0
     capsys.readouterr()
     assert _run(["plot", "s", "pr", "w", "--out", "ov.png", "--json"], saved) == 0
     labels = json.loads(capsys.readouterr().out)["result"]["labels"]
     pr = json.loads((saved / "pr" / "summary.json").read_text())
-    assert labels[:2] == ["s: fig9, derived, dilute flowing", f"pr: fig9, printed, {pr['regime']} flowing"]
+    assert labels[:2] == ["s: fig9, derived, dilute flowing", f"pr: fig9, printed_wall, {pr['regime']} flowing"]
     assert labels[2:] == ["w: $\\alpha$ = 20.7°, derived, dilute flowing", "w: $\\alpha$ = 21.2°, derived, dilute flowing"]
 
 

@@ -57,7 +57,7 @@ def test_figure_5_is_below_the_minimum_holdup():
     assert _flows(sc) == []
 
 
-@pytest.mark.parametrize("name, reading", [("fig9", "derived"), ("fig10", "derived"), ("fig10", "printed")])
+@pytest.mark.parametrize("name, reading", [("fig9", "derived"), ("fig10", "derived"), ("fig10", "printed_wall")])
 def test_flowing_states_are_never_excluded(name, reading):
     sc = BUILTIN[name].with_(model=ModelOptions.preset(reading))
     b = existence_bound(Problem.from_scene(sc))

@@ -224,7 +224,7 @@ def test_height_target_end_to_end():
     """Figure 11's parameters at 17 deg under the printed reading, H(1e-2) = 20: a flowing state
     at exactly that height (the secant's tolerance 1e-8), its balances closed."""
     from bvp_chute import ModelOptions
-    sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed"))
+    sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed_wall"))
     # the secant (no wall-clock budget: the same path under any load; it once ran out of its 10 s
     # beside another job), and the census
     for s in (solve(sc, SolverOptions(time_budget=1e6, attempt_seconds=1e6), search="starts"), solve(sc)):
@@ -236,7 +236,7 @@ def test_height_target_end_to_end():
 
 def test_height_target_takes_the_guess():
     from bvp_chute import ModelOptions
-    sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed"))
+    sc = BUILTIN["fig11_alpha17"].with_(model=ModelOptions.preset("printed_wall"))
     # no wall-clock budget: the same path on any load
     s = solve(sc, SolverOptions(continuation=False, time_budget=1e6, attempt_seconds=1e6), guess="intermediate")
     # the start holdup was solved from that one start only, and the state reached from it

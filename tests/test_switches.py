@@ -212,7 +212,8 @@ def test_every_form_parameter_enters_the_one_generated_system():
         assert list(values) == list(MEANINGS[name]) and next(iter(values)) == gen.FORM_DEFAULTS[name]
     for preset in READINGS:
         P = Problem.from_scene(BUILTIN["fig9"].with_(model=ModelOptions.preset(preset)))
-        assert [P.p[INDEX[n]] for n in FORM_SWITCHES] == [0.0, 0.0, 0.0, 1.0, 0.0]
+        want = [0.0, 0.0, 0.0, 1.0, 0.0] if preset != "printed" else [1.0, 1.0, 1.0, -1.0, 1.0]
+        assert [P.p[INDEX[n]] for n in FORM_SWITCHES] == want
     P = _problem(**PRINTED_FORMS)
     assert [P.p[INDEX[n]] for n in FORM_SWITCHES] == [1.0, 1.0, 1.0, -1.0, 1.0]
 
@@ -330,13 +331,15 @@ def test_a_bad_value_names_the_field_the_value_and_the_choices(name):
 def test_each_switch_defaults_to_derived_is_recorded_and_round_trips():
     for preset in READINGS:
         m = ModelOptions.preset(preset)
-        assert m.forms == gen.FORM_DEFAULTS
-        assert all(m.record()[k] == v for k, v in gen.FORM_DEFAULTS.items())
-    m = ModelOptions(reading="printed", **PRINTED_FORMS)
+        want = {**gen.FORM_DEFAULTS, **READINGS[preset].forms}
+        assert m.forms == want
+        assert all(m.record()[k] == v for k, v in want.items())
+        assert (m.forms == gen.FORM_DEFAULTS) == (preset != "printed")
+    m = ModelOptions(reading="printed_wall", **PRINTED_FORMS)
     rec = m.record()
     assert all(rec[k] == v for k, v in PRINTED_FORMS.items()) and rec["overrides"] == PRINTED_FORMS
-    assert m.label.startswith("printed+") and "f0_collision=mu" in m.label
-    assert m.switches == ModelOptions.preset("printed").switches
+    assert m.label.startswith("printed_wall+") and "f0_collision=mu" in m.label
+    assert m.switches == ModelOptions.preset("printed_wall").switches
     sc = BUILTIN["fig9"].with_(model=m)
     back = loads(to_toml(sc)).scene
     assert back.model == m

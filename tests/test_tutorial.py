@@ -56,7 +56,7 @@ def test_blocks_present():
 def test_fig10_reproduces_under_printed_not_derived(run):
     fig10 = run["ns"]["fig10"]
     dense = {r: [s for s in sols if s.success and s.state.regime == "dense"] for r, sols in fig10.items()}
-    for reading in ("printed", "paper_fit"):
+    for reading in ("printed_wall", "paper_fit"):
         assert len(dense[reading]) == 1
         st = dense[reading][0].state
         assert abs(st.height[1e-2] / 14.0 - 1) < 0.05

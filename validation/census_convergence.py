@@ -26,7 +26,7 @@ from bvp_chute.model.scenes import BUILTIN
 from bvp_chute.solve import census as C
 from bvp_chute.solve import topdown as T
 
-CASES = (("fig9", "derived"), ("fig9", "printed"), ("fig10", "derived"), ("fig10", "printed"))
+CASES = (("fig9", "derived"), ("fig9", "printed_wall"), ("fig10", "derived"), ("fig10", "printed_wall"))
 FIELDS = ("slip_velocity", "surface_velocity")
 
 

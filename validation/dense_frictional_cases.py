@@ -27,7 +27,7 @@ from bvp_chute.solve.problem import Problem
 from bvp_chute.model.scenes import BUILTIN
 
 CASES = ("fig4", "fig5", "fig3_s0", "fig3_s0.2", "fig3_s0.4")
-READINGS = {name: ModelOptions.preset(name) for name in ("derived", "printed", "paper_fit")}
+READINGS = {name: ModelOptions.preset(name) for name in ("derived", "printed_wall", "paper_fit")}
 
 
 def analyse(name, model):

@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: a780dfb2df92568e2781a9a6e69cdbaf41ed7ed0db2482868da18deaf707dd0d
+# INPUT_HASH: a4a94753a5331acef73d0aa54db2639e43b0ddff852a6916d5b6d0a67a2cbe10
 
 import numpy
 

@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them; q_sign = -1 gives (50) the sign it is printed with).
 """
-# INPUT_HASH: 65d6b5e5cff79265c152eedcacba4e86b4a2a4e66ad3f07174505f67c7310cc2
+# INPUT_HASH: 1ec297817e63f1cf36a7ae1b2fb446a04fe96bb82c35a13894d4d86126de64d4
 
 import numpy
 

@@ -56,6 +56,8 @@ class Reading:
     name : str
     switches : dict
         The value of each of ``SWITCHES``.
+    forms : dict
+        The form switches (``FORM_SWITCHES``) it sets to a printed value; the others are derived.
     kind : str
         "derivation", "as printed" or "calibration".
     summary : str
@@ -67,6 +69,7 @@ class Reading:
 
     name: str
     switches: dict
+    forms: dict
     kind: str
     summary: str
     exceptions: tuple = ()
@@ -74,6 +77,7 @@ class Reading:
 
 READINGS = {name: Reading(name=name, **data) for name, data in gen.READINGS.items()}
 DEFAULT_READING = gen.DEFAULT_READING
+SOLIDUS_RULE = gen.SOLIDUS_RULE
 UNREADABLE_MISPRINTS = gen.UNREADABLE_MISPRINTS
 
 #: What the other fields of ModelOptions allow.
@@ -96,10 +100,12 @@ class ModelOptions:
 
     Attributes
     ----------
-    reading : {"derived", "printed", "paper_fit"}
+    reading : {"derived", "printed", "printed_wall", "paper_fit"}
         See ``READINGS``.  ``derived`` (default) is what the derivation decides; ``printed``
-        every wall term as printed (less the misprints in ``UNREADABLE_MISPRINTS``);
-        ``paper_fit`` a calibration to figure 10's stated pair.
+        every computable term as printed, bulk and wall, (17) read by one solidus rule
+        (``SOLIDUS_RULE``; less the misprints in ``UNREADABLE_MISPRINTS``); ``printed_wall`` the
+        derived bulk with the wall terms as printed ((17) read by two rules; the reading called
+        ``printed`` before the lattice study); ``paper_fit`` a calibration to figure 10's stated pair.
     radial_distribution : str
         chi(nu); the names of ``closures.RADIAL_DISTRIBUTIONS``.  Default (6) of the paper.
     concentration_gradient_flux : bool
@@ -115,8 +121,9 @@ class ModelOptions:
         sigma_0/d (derived) or sigma_0/sigma (printed (46)); ``wall_friction``: 2 mu_w as
         in (15) or (pi/2) mu_w as in (B24).  ``MEANINGS`` spells out each value.
     f0_collision, f3_bracket, f3_coefficient, wall_energy_sign, shear_rate : str
-        The printed forms that contradict the derivation but can be computed (read-only; no
-        reading sets them, each is its derived value unless overridden):
+        The printed forms that contradict the derivation but can be computed (read-only; each is
+        its derived value unless the reading's ``forms`` set it, as ``printed`` does, or it is
+        overridden):
         ``f0_collision``: "nu" (4 nu chi in F0, from (8)) or "mu" (4 mu chi, as (34) prints);
         ``f3_bracket``: "nu2_chi" (nu^2 chi in kappa's bracket, from (12)) or "nu_chi" (as (37));
         ``f3_coefficient``: "derived" (853/6000) or "printed" (0.1422 of (37));
@@ -160,7 +167,8 @@ class ModelOptions:
         return cls(reading=name, **changes)
 
     def _switch(self, name):
-        default = FORM_DEFAULTS[name] if name in FORM_SWITCHES else READINGS[self.reading].switches[name]
+        rd = READINGS[self.reading]
+        default = rd.forms.get(name, FORM_DEFAULTS[name]) if name in FORM_SWITCHES else rd.switches[name]
         return dict(self.overrides).get(name, default)
 
     b_reading = property(lambda self: self._switch("b_reading"))

@@ -52,7 +52,7 @@ from ..solve.census import census
 from ..studies.multiplicity import find_all
 from .metrics import shape_metrics
 
-PRESETS = ("derived", "printed", "paper_fit")
+PRESETS = ("derived", "printed", "printed_wall", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
 CACHE_VERSION = 8
 #: The report's verdicts must not depend on the machine's load: no wall-clock budgets here

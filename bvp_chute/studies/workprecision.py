@@ -37,10 +37,10 @@ from .paper_scheme import PaperOptions, solve_paper
 
 #: name -> (built-in scene, reading, holdup, start (nu_c, w factor), regime)
 STATES = {
-    "fig9 dense, printed": ("fig9", "printed", 2.461, (0.05, 0.3), "dense"),
+    "fig9 dense, printed_wall": ("fig9", "printed_wall", 2.461, (0.05, 0.3), "dense"),
     "fig9 dilute, derived": ("fig9", "derived", 2.461, (0.02, 0.3), "dilute"),
     "fig10 dense, derived": ("fig10", "derived", 6.216, (0.05, 0.3), "dense"),
-    "fig14 mu = 0.4, printed": ("fig14_mu0.4", "printed", 8.26, (0.52, 0.3), "dense"),
+    "fig14 mu = 0.4, printed_wall": ("fig14_mu0.4", "printed_wall", 8.26, (0.52, 0.3), "dense"),
 }
 TOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 NS = (50, 100, 200, 400, 800, 1600)

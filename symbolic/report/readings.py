@@ -72,20 +72,25 @@ def section_readings(doc: Doc, R: Results):
           "$d\\,B$ and $d/\\sigma_0$), and the prefactor of $G_2$ ((46) prints $\\sigma_0/\\sigma$; the scaling "
           "$\\eta = y/d$ gives $\\sigma_0/d$, §3 above). A fourth, the factor of $\\mu_w$ in the wall "
           "dissipation, is the paper's stated approximation $\\pi/4 \\approx 1$ ((15) against (B24)). "
-          "`ModelOptions(reading=...)` names three readings; each switch can also be set on its own, and a switch "
-          "set next to a reading overrides it. `derived` is the default.")
-    rows = [[f"`{n}`", rd_["kind"]] + [f"`{rd_['switches'][k]}`" for k in Rd.SWITCHES] + [rd_["summary"]]
+          "`ModelOptions(reading=...)` names four readings; each switch can also be set on its own, and a switch "
+          "set next to a reading overrides it. `derived` is the default. A reading also names the printed forms of "
+          "the bulk and of the wall's energy flux it takes (the form switches of the subsections below; the "
+          "others derived): `printed` takes every one.")
+    rows = [[f"`{n}`", rd_["kind"]] + [f"`{rd_['switches'][k]}`" for k in Rd.SWITCHES]
+            + [", ".join(f"`{k}` = `{v}`" for k, v in rd_["forms"].items()) or "all derived"] + [rd_["summary"]]
             for n, rd_ in Rd.READINGS.items()]
-    doc.table(["reading", "kind", "b_reading", "b_length", "g2_prefactor", "wall_friction", "what it is"], rows,
-              [0.1, 0.09, 0.105, 0.095, 0.13, 0.13, 0.35])
+    doc.table(["reading", "kind", "b_reading", "b_length", "g2_prefactor", "wall_friction", "forms", "what it is"],
+              rows, [0.08, 0.08, 0.09, 0.08, 0.11, 0.1, 0.16, 0.3])
     R["readings_table"] = {n: dict(rd_["switches"]) for n, rd_ in Rd.READINGS.items()}
     doc.p("Why `derived` decides as it does: the `inverse` grouping is the only one with the kinetic form "
           "$B \\propto 1/(\\nu\\chi)$, and its dilute limit $B\\nu\\chi \\to 5\\pi/(96\\sqrt2)$ is exactly what "
           f"matching (B14) to the Chapman-Enskog viscosity gives ({tf(R['B']['inverse_is_ce'])}, §3); the "
           "`linear` grouping instead grows like $\\chi$ near packing, which turns the slip coefficient negative "
           "(tables below). (B14) carries $d\\,B$, so $B$ multiplies $d/\\sigma_0$. The prefactor "
-          "$\\sigma_0/d$ follows from $\\eta = y/d$. `printed` keeps every wall term as printed except the "
-          "misprints no reading can use, each impossible or inconsistent:")
+          "$\\sigma_0/d$ follows from $\\eta = y/d$. `printed` reads the two solidi of (17) by one rule, "
+          f"{Rd.SOLIDUS_RULE}; `printed_wall` reads them by two (the `linear` grouping: $(5/8)\\nu\\chi$ "
+          "left to right, $/12\\sqrt2$ as $/(12\\sqrt2)$) and keeps the derived bulk. Both keep every term as "
+          "printed except the misprints no reading can use, each impossible or inconsistent:")
     doc.table(["printed form not used", "why, and what is used instead"],
               [[eq_, why] for eq_, why in Rd.UNREADABLE_MISPRINTS], [0.25, 0.7])
     doc.p("`paper_fit` is a calibration, not a derivation: it is the combination whose dense state of figure 10 "

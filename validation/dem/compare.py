@@ -56,7 +56,8 @@ if str(HERE) not in sys.path:                 # dem_data.py sits beside this scr
 import dem_data  # noqa: E402
 
 COMMAND = "python validation/dem/compare.py --out validation/dem"
-READINGS = tuple(PRESETS)
+#: the readings of the comparison (the DEM runs were compared before the fully printed reading existed)
+READINGS = ("derived", "printed_wall", "paper_fit")
 #: the model's alpha grid of the steady-range comparison (both bumpy families)
 ALPHA_GRID = (12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 24.0)
 #: bumpy-base wall spacings tried besides the chosen one (sensitivity of the mapping), and where
@@ -304,7 +305,7 @@ COLUMNS = (["case", "dem_verdict", "alpha_deg", "mu", "r", "wall", "reading", "s
 
 
 # -- figures -----------------------------------------------------------------------------
-_COLOURS = {"derived": "tab:blue", "printed": "tab:orange", "paper_fit": "tab:green"}
+_COLOURS = {"derived": "tab:blue", "printed_wall": "tab:orange", "printed": "tab:red", "paper_fit": "tab:green"}
 
 
 def _profile_figure(name, case, found_by_reading, path):
