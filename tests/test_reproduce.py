@@ -136,7 +136,8 @@ def test_transition_bracket_agrees_only_when_the_paper_value_is_inside():
     cases["fig14_mu0.4"] = _case("fig14_mu0.4", [_rec(nu_wall_over_max=0.8)])
     assert S.transition_rows(cases, SPECS, {14})[0]["verdict"] == "disagrees"
     cases = {n: _case(n, []) for n in SPECS[14].scenes}
-    assert S.transition_rows(cases, SPECS, {14})[0]["verdict"] == "not testable"
+    assert S.transition_rows(cases, SPECS, {14})[0]["verdict"] == "disagrees (proved)"   # solved, no flow
+    assert S.transition_rows({}, SPECS, {14})[0]["verdict"] == "not testable"                 # not solved
 
 
 def test_mean_nu_datum_uses_the_height():

@@ -1,18 +1,24 @@
 """The paper's conclusions (i)-(xii), each turned into a computed check on the flowing states.
 
-Per reading, every conclusion gets a verdict: ``supported`` (the check holds on every state
-it applies to), ``contradicted`` (it fails on at least one; the counts and the states are
-given) or ``not testable`` (no flowing state it applies to, or no data to compare with),
-with the numbers.  The states are the distinct flowing states of every case of figures
-3-19 under that reading, each named by its case and its H(1e-2) (the branch).
+**The verdict rule** (one, :func:`verdict_of`): each conclusion is tested on the cases it is about
+(``ABOUT``: the figures whose conditions the conclusion names, e.g. (vii) on figures 11-13, the
+inclination series), every flowing state of those cases one piece of evidence, every sign of a
+trend one.  The verdict is ``supported`` when every piece agrees, ``contradicted`` when every
+piece disagrees, ``mixed`` (with the counts) when some of each, ``not testable`` when there is no
+evidence; and ``disagrees (proved)`` when there is none because the cases it is about have no
+flowing state at all, which the census (every steady state, with its certificate) and, where it
+applies, the energy bound prove: the paper draws flows there, the model has none.  Never one
+sign among many.  Where words need a threshold the paper does not state ((iii)'s "significant
+slip", (v)'s "very low" layer), the verdict is also given at a third and at three times it.
 
 Trends (vii), (viii), (ix), (xi), (xii) are derivatives by continuation in the parameter
 (in the holdup for (viii)) with the material fixed, central differences one step either
 side of each state (``bvp_chute.reproduce.states.TREND_STEPS``), one-sided where only one
 side flows: that is the verdict.  The same derivatives at fixed H(1e-2), as the paper's
 figures compare their curves at a fixed H/d, are given beside it (``verdict_fixed_H``):
-where the two differ, what the conclusion says depends on what is held fixed.  (ix) is tested where it can be, on frictionless states continued to mu = mu_w
-= 0.002: the sign of the first effect of friction.  (xii) is checked as printed ("as s/sigma
+where the two differ, what the conclusion says depends on what is held fixed.  (ix) is tested on
+figures 14-16, the paper's friction series; frictionless states continued to mu = mu_w = 0.002
+(the sign of the first effect of friction) are shown beside it as an extrapolation, not counted.  (xii) is checked as printed ("as s/sigma
 decreases or sigma/d increases ... decrease") and as §6 states it ("when s_hat increases or
 d_hat decreases ... decrease"); the two differ for s_hat (erratum N10).
 
@@ -107,10 +113,29 @@ def _label(name, s):
     return f"{name} [H {s.H['0.01']:.3g}, holdup {s.holdup:.3g}]"
 
 
-def _verdict(n_ok, n_bad):
+#: the verdicts of :func:`verdict_of`
+VERDICTS = ("supported", "contradicted", "mixed", "not testable", "disagrees (proved)")
+
+
+def verdict_of(n_ok: int, n_bad: int, proved: str = "") -> str:
+    """The one verdict rule (module docstring): from the agreeing and disagreeing pieces of evidence
+    on the cases a conclusion is about, and ``proved`` (why those cases have no flowing state, if the
+    census or the bound proves it)."""
     if n_ok + n_bad == 0:
-        return "not testable"
-    return "supported" if n_bad == 0 else "contradicted"
+        return "disagrees (proved)" if proved else "not testable"
+    if n_bad == 0:
+        return "supported"
+    return "contradicted" if n_ok == 0 else "mixed"
+
+
+def verdict_label(v: str, n_ok: int, n_bad: int) -> str:
+    """The verdict with its counts: ``mixed (3 agree, 1 disagrees)``."""
+    if v in ("supported", "contradicted", "mixed"):
+        return f"{v} ({n_ok} agree, {n_bad} disagree)"
+    return v
+
+
+_verdict = verdict_of
 
 
 def trend_check(states, param, checks, mode="fixed_holdup"):
@@ -136,35 +161,83 @@ def trend_check(states, param, checks, mode="fixed_holdup"):
     return n_ok, n_bad, details
 
 
-def _flowing_states(cases: dict):
+#: the figures each conclusion is about (its conditions, from the paper's figures): "all" for the
+#: general statements; (iv), (vi), (x) split those into their two kinds of case (``kind``)
+ABOUT = {"iii": "all", "iv": "all", "v": "all", "vi": "all", "vii": (11, 12, 13), "viii": (9, 10),
+         "ix": (14, 15, 16), "x": "all", "xi": (17,), "xii": (18, 19)}
+
+
+def _cases_of(cases: dict, figures) -> list:
+    """[(scene name, CaseResult)] of the figures (``"all"``: every case), each distinct case once."""
+    from .cases import SPECS
+    nums = sorted(SPECS) if figures == "all" else figures
     out, seen = [], set()
-    for name, case in cases.items():
-        if id(case) in seen:
-            continue
-        seen.add(id(case))
-        for s in case.flowing:
-            out.append((case.scene, case, s))
+    for n in nums:
+        for name in SPECS[n].scenes:
+            c = cases.get(name)
+            if c is not None and id(c) not in seen:
+                seen.add(id(c))
+                out.append((name, c))
     return out
 
 
+def _flowing_states(cases: dict, figures="all"):
+    return [(c.scene, c, s) for _, c in _cases_of(cases, figures) for s in c.flowing]
+
+
+def proved_absent(cases: dict, figures) -> str:
+    """Why the cases of ``figures`` have no flowing state, when none of them has one (the census
+    found every steady state: none flows; with the energy bound's statement where it excludes
+    flow); "" when one of them flows or a case is missing."""
+    cs = _cases_of(cases, figures)
+    if not cs or any(c.flowing for _, c in cs):
+        return ""
+    parts = []
+    for name, c in cs:
+        kinds = sorted({s.verdict for s in c.states})
+        what = "no steady state" if not kinds else f"only {'/'.join(kinds)} states"
+        bound = c.bound.get("case", "")
+        parts.append(f"{c.scene}: {what}" + (f" (energy bound: {c.bound['statement']})"
+                                               if bound in ("no_flow_productive", "no_flow_dissipative",
+                                                            "min_holdup") and not kinds else ""))
+    return "the census finds no flowing state in " + "; ".join(parts)
+
+
+def _row(cid, n_ok, n_bad, numbers, why="", proved="", **extra):
+    v = verdict_of(n_ok, n_bad, proved)
+    return dict(id=cid, verdict=v, label=verdict_label(v, n_ok, n_bad), n_ok=int(n_ok), n_bad=int(n_bad),
+                numbers=numbers, why=why if v != "disagrees (proved)" else (proved + (f"; {why}" if why else "")),
+                proved=proved if v == "disagrees (proved)" else "", **extra)
+
+
+def _threshold_range(test, states, value, name):
+    """The verdict at value/3, value, 3 value of a threshold the paper does not state."""
+    out = []
+    for f in (1 / 3, 1.0, 3.0):
+        ok = sum(test(s, value * f) for _, s in states)
+        out.append(f"{name} = {value * f:.3g}: {verdict_label(verdict_of(ok, len(states) - ok), ok, len(states) - ok)}")
+    return "; ".join(out)
+
+
 def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None) -> list:
-    """One row per conclusion (id, text, verdict, numbers) for ``reading``."""
-    fl = _flowing_states(cases)
-    labelled = [(_label(n, s), s) for n, _, s in fl]
+    """One row per conclusion (id, text, verdict, label, counts, numbers, why) for ``reading``, by the
+    verdict rule (module docstring)."""
     rows = []
 
     # (i) from the existence window
     if existence_rows:
         mine = [r for r in existence_rows if r["reading"] == reading]
-        never = [r for r in mine if r["never"]]
         parts = [f"s_hat {r['s_hat']:g}: bound window at holdup 8 {window_text(r['window'])}, no flow at any holdup at "
-                 f"{alpha_ranges(r['never'])}; solver flowing at {alpha_ranges(r['flows']) or 'no alpha'}" for r in mine]
-        v = "contradicted" if never else ("supported" if all(r["flows"] for r in mine) else "not testable")
-        rows.append(dict(id="i", verdict=v, numbers="; ".join(parts),
-                         why="the energy bound excludes steady flow at any holdup over the alphas named"
-                         if never else ""))
+                 f"{alpha_ranges(r['never']) or 'no alpha'}; solver flowing at {alpha_ranges(r['flows']) or 'no alpha'}"
+                 for r in mine]
+        # each wall is one piece of evidence: steady flow at every inclination scanned, or not
+        ok = sum(1 for r in mine if not r["never"] and r["flows"])
+        bad = sum(1 for r in mine if r["never"])
+        rows.append(_row("i", ok, bad, "; ".join(parts),
+                         "per wall: flows at every scanned alpha, or the energy bound excludes flow at some "
+                         "(a proof for that wall)" if mine else "the existence scan has no row for this reading"))
     else:
-        rows.append(dict(id="i", verdict="not testable", numbers="-", why="the existence scan was not run"))
+        rows.append(_row("i", 0, 0, "-", "the existence scan was not run"))
 
     # (ii)
     if stated_rows:
@@ -172,28 +245,27 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
         num = f"stated numbers: {c['agrees']} agree, {c['disagrees']} disagree, {c['not testable']} not testable"
     else:
         num = "-"
-    rows.append(dict(id="ii", verdict="not testable", numbers=num,
-                     why="the experimental and simulation data are in the paper's figures, which the transcription "
-                         "does not hold; the stated numbers are checked instead"))
+    rows.append(_row("ii", 0, 0, num, "the experimental and simulation data are in the paper's figures, which the "
+                                      "transcription does not hold; the stated numbers are checked instead"))
 
-    # (iii)
-    ok = bad = 0
-    det = []
-    for lab, s in labelled:
+    allfl = [(_label(n, s), s) for n, _, s in _flowing_states(cases, "all")]
+    proved_all = proved_absent(cases, "all")
+
+    # (iii): every flowing state; "significant slip" is a threshold the paper does not state
+    def iii_ok(s, share=SLIP_SHARE):
         m = s.metrics
-        slip_ok = m["slip"] >= SLIP_SHARE * m["u_top"]
-        par_ok = m["parabolic_rms"] <= PARABOLIC_RMS and m["concave_share"] >= 0.9
-        salt_ok = m["saltation_velocity_share"] <= CONSTANT_SHARE
-        good = slip_ok and par_ok and salt_ok
-        ok += good
-        bad += not good
-        det.append(f"{lab}: u_w/u(H) {m['slip'] / m['u_top']:.2f}, quadratic rms {m['parabolic_rms']:.3f}, concave "
-                   f"{m['concave_share']:.0%}, saltation carries {m['saltation_velocity_share']:.1%}"
-                   + ("" if good else " (x)"))
-    rows.append(dict(id="iii", verdict=_verdict(ok, bad), numbers="; ".join(det),
-                     why="" if labelled else "no flowing state"))
+        return (m["slip"] >= share * m["u_top"] and m["parabolic_rms"] <= PARABOLIC_RMS
+                and m["concave_share"] >= 0.9 and m["saltation_velocity_share"] <= CONSTANT_SHARE)
+    ok = sum(iii_ok(s) for _, s in allfl)
+    det = [f"{lab}: u_w/u(H) {s.metrics['slip'] / s.metrics['u_top']:.2f}, quadratic rms "
+           f"{s.metrics['parabolic_rms']:.3f}, concave {s.metrics['concave_share']:.0%}, saltation carries "
+           f"{s.metrics['saltation_velocity_share']:.1%}" + ("" if iii_ok(s) else " (x)") for lab, s in allfl]
+    rows.append(_row("iii", ok, len(allfl) - ok, "; ".join(det),
+                     ("the slip share u_w/u(H) that makes slip 'significant' is not stated: "
+                      + _threshold_range(iii_ok, allfl, SLIP_SHARE, "share")) if allfl else "",
+                     proved_all))
 
-    # (iv), (vi), (x): by particle and wall type
+    # (iv), (vi), (x): by particle and wall type, each half the cases it names
     def kind(name):
         sc = BUILTIN[name]
         if sc.mu == 0 and sc.s_hat == 0:
@@ -202,14 +274,16 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
             return "rough"
         return "other"
 
-    smooth = [(lab, s) for (n, _, s), (lab, _) in zip(fl, labelled) if kind(n) == "smooth"]
-    rough = [(lab, s) for (n, _, s), (lab, _) in zip(fl, labelled) if kind(n) == "rough"]
-    nrough = "no flowing state of frictional particles (mu >= 0.2) on a rough wall (s_hat >= 0.2)"
+    fl = _flowing_states(cases, "all")
+    smooth = [(_label(n, s), s) for n, _, s in fl if kind(n) == "smooth"]
+    rough = [(_label(n, s), s) for n, _, s in fl if kind(n) == "rough"]
+    smooth_cases = {nm: c for nm, c in _cases_of(cases, "all") if kind(c.scene) == "smooth"}
+    rough_cases = {nm: c for nm, c in _cases_of(cases, "all") if kind(c.scene) == "rough"}
 
-    def part(states, test, fmt):
-        ok = sum(test(s.metrics) for _, s in states)
-        return ok, len(states) - ok, [f"{lab}: {fmt(s.metrics)}" + ("" if test(s.metrics) else " (x)")
-                                      for lab, s in states]
+    def half_proved(cs):
+        if not cs or any(c.flowing for c in cs.values()):
+            return ""
+        return "no flowing state in " + ", ".join(sorted(c.scene for c in cs.values()))
 
     for cid, t_smooth, t_rough, fmt in (
         ("iv", lambda m: not nu_wall_peak(m) and m["nu_peak_eta"] > 0, nu_wall_peak,
@@ -221,47 +295,65 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
          lambda m: nu_wall_peak(m) and m["w_peak_eta"] > 0,
          lambda m: f"nu(0)/max nu {m['nu_wall_over_max']:.3f}, w peak at eta {m['w_peak_eta']:.3g}"),
     ):
-        a_ok, a_bad, a_det = part(smooth, t_smooth, fmt)
-        b_ok, b_bad, b_det = part(rough, t_rough, fmt)
-        num = ("frictionless, s_hat = 0: " + ("; ".join(a_det) or "no flowing state") + ". frictional and rough: "
-               + ("; ".join(b_det) or nrough))
-        why = "" if (smooth or rough) else "no flowing state of either kind"
-        if smooth and not rough:
-            why = "the frictional, rough-wall half is not testable: " + nrough
-        rows.append(dict(id=cid, verdict=_verdict(a_ok + b_ok, a_bad + b_bad), numbers=num, why=why))
+        a_ok = sum(t_smooth(s.metrics) for _, s in smooth)
+        b_ok = sum(t_rough(s.metrics) for _, s in rough)
+        a_det = [f"{lab}: {fmt(s.metrics)}" + ("" if t_smooth(s.metrics) else " (x)") for lab, s in smooth]
+        b_det = [f"{lab}: {fmt(s.metrics)}" + ("" if t_rough(s.metrics) else " (x)") for lab, s in rough]
+        pa, pb = half_proved(smooth_cases), half_proved(rough_cases)
+        halves = (f"frictionless, smooth: {verdict_label(verdict_of(a_ok, len(smooth) - a_ok, pa), a_ok, len(smooth) - a_ok)}"
+                  f"{' (' + pa + ')' if pa else ''}; frictional, rough: "
+                  f"{verdict_label(verdict_of(b_ok, len(rough) - b_ok, pb), b_ok, len(rough) - b_ok)}"
+                  f"{' (' + pb + ')' if pb else ''}")
+        num = ("frictionless, s_hat = 0: " + ("; ".join(a_det) or "no flowing state") + ". frictional (mu >= "
+               f"{HIGH_MU:g}) and rough (s_hat >= {ROUGH_S:g}): " + ("; ".join(b_det) or "no flowing state"))
+        # a half with no flowing state where the paper draws flows is a disagreement, proved
+        n_bad = (len(smooth) - a_ok) + (len(rough) - b_ok) + (1 if pa else 0) + (1 if pb else 0)
+        rows.append(_row(cid, a_ok + b_ok, n_bad, num, halves, proved_all, halves=halves))
 
-    # (v): a dilute layer (nu < LOW_NU) at least DILUTE_LAYER thick below H(1e-2)
-    thick = [(lab, dilute_layer(s)) for lab, s in labelled]
-    ok = sum(t >= DILUTE_LAYER for _, t in thick)
-    det = [f"{lab}: {t:.2f} d" + ("" if t >= DILUTE_LAYER else " (x)") for lab, t in thick]
-    rows.append(dict(id="v", verdict=_verdict(ok, len(thick) - ok),
-                     numbers=f"thickness of the layer below H(1e-2) where nu < {LOW_NU:g}: " + "; ".join(det),
-                     why="" if labelled else "no flowing state"))
+    # (v): a dilute layer (nu < LOW_NU) below H(1e-2); its thickness is a threshold the paper does not state
+    thick = {id(s): dilute_layer(s) for _, s in allfl}
+    ok = sum(thick[id(s)] >= DILUTE_LAYER for _, s in allfl)
+    det = [f"{lab}: {thick[id(s)]:.2f} d" + ("" if thick[id(s)] >= DILUTE_LAYER else " (x)") for lab, s in allfl]
+    rows.append(_row("v", ok, len(allfl) - ok,
+                     f"thickness of the layer below H(1e-2) where nu < {LOW_NU:g}: " + "; ".join(det),
+                     ("'very low' is read as a layer of nu < 0.1 at least this thick, not stated by the paper: "
+                      + _threshold_range(lambda s, t: thick[id(s)] >= t, allfl, DILUTE_LAYER, "thickness (d)"))
+                     if allfl else "", proved_all))
 
-    # trends: the verdict at fixed holdup (continuation with the material fixed), and at fixed H
+    # trends: each tested on the cases it is about; the verdict at fixed holdup, and at fixed H
     for cid, (param, checks) in TRENDS.items():
-        n_ok, n_bad, det = trend_check(labelled, param, checks, "fixed_holdup")
-        h_ok, h_bad, h_det = trend_check(labelled, param, checks, "fixed_H")
+        figs = ABOUT[cid]
+        mine = [(_label(n, s), s) for n, _, s in _flowing_states(cases, figs)]
+        n_ok, n_bad, det = trend_check(mine, param, checks, "fixed_holdup")
+        h_ok, h_bad, h_det = trend_check(mine, param, checks, "fixed_H")
         what = "holdup" if param == "height" else param
-        why = (f"continuation in {what} at fixed holdup: {n_ok} signs agree, {n_bad} disagree; at fixed H(1e-2), "
-               f"as the paper's figures compare: {_verdict(h_ok, h_bad)} ({h_ok} agree, {h_bad} disagree)")
+        where = f"figures {', '.join(map(str, figs))}"
+        why = (f"on {where}; continuation in {what} at fixed holdup: {n_ok} signs agree, {n_bad} disagree; at fixed "
+               f"H(1e-2), as the paper's figures compare: {verdict_label(verdict_of(h_ok, h_bad), h_ok, h_bad)}")
         if n_ok + n_bad + h_ok + h_bad == 0:
-            why = "no flowing state with a flowing neighbour in " + what
+            why = f"no flowing state of {where} with a flowing neighbour in {what}"
+        extra = {}
         if cid == "ix":
-            why = ("tested on frictionless states continued to mu = mu_w = 0.002 (the paper's curves at mu = "
-                   "0.1-0.4 have no flowing state); " + why)
-        rows.append(dict(id=cid, verdict=_verdict(n_ok, n_bad), verdict_fixed_H=_verdict(h_ok, h_bad),
-                         numbers="at fixed holdup: " + "; ".join(det) + ". At fixed H(1e-2): " + "; ".join(h_det),
-                         why=why))
+            # the paper's own curves (figures 14-16) decide; frictionless states continued to mu = mu_w = 0.002
+            # are an extrapolation, shown but not counted
+            ex = [(_label(n, s), s) for n, _, s in _flowing_states(cases, "all") if BUILTIN[n].mu == 0]
+            e_ok, e_bad, _ = trend_check(ex, param, checks, "fixed_holdup")
+            extra["extrapolated"] = (f"on frictionless states continued to mu = mu_w = 0.002 (an extrapolation, not "
+                                     f"counted): {e_ok} signs agree, {e_bad} disagree")
+            why += "; " + extra["extrapolated"]
+        rows.append(_row(cid, n_ok, n_bad, "at fixed holdup: " + "; ".join(det) + ". At fixed H(1e-2): "
+                         + "; ".join(h_det), why, proved_absent(cases, figs),
+                         verdict_fixed_H=verdict_of(h_ok, h_bad, proved_absent(cases, figs)), **extra))
 
-    # (xii) as printed and as §6 says it, at fixed holdup and at fixed H
+    # (xii) as printed and as §6 says it, on figures 18-19, at fixed holdup and at fixed H
+    mine = [(_label(n, s), s) for n, _, s in _flowing_states(cases, ABOUT["xii"])]
     res = {}
     for which, table in (("printed", XII_PRINTED), ("§6", XII_TEXT)):
         for mode in ("fixed_holdup", "fixed_H"):
             n_ok = n_bad = 0
             det = []
             for param, checks in table.items():
-                a, b, d = trend_check(labelled, param, checks, mode)
+                a, b, d = trend_check(mine, param, checks, mode)
                 n_ok, n_bad = n_ok + a, n_bad + b
                 det += [f"d/d{param} {x}" for x in d]
             res[which, mode] = (n_ok, n_bad, det)
@@ -269,13 +361,18 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
     ph_ok, ph_bad, ph_det = res["printed", "fixed_H"]
     t_ok, t_bad, _ = res["§6", "fixed_holdup"]
     th_ok, th_bad, _ = res["§6", "fixed_H"]
-    rows.append(dict(id="xii", verdict=_verdict(p_ok, p_bad), verdict_fixed_H=_verdict(ph_ok, ph_bad),
-                     numbers="at fixed holdup: " + "; ".join(p_det) + ". At fixed H(1e-2): " + "; ".join(ph_det),
-                     why=(f"as printed, at fixed holdup: {p_ok} signs agree, {p_bad} disagree (at fixed H: {ph_ok}, "
-                          f"{ph_bad}); as §6 states it (s_hat up or d_hat down: rougher, slower): {t_ok} agree, "
-                          f"{t_bad} disagree (at fixed H: {th_ok}, {th_bad}); erratum N10")
-                     if p_ok + p_bad + ph_ok + ph_bad else
-                     "no flowing state with a flowing neighbour in s_hat or d_hat"))
+    pr = proved_absent(cases, ABOUT["xii"])
+    rows.append(_row("xii", p_ok, p_bad, "at fixed holdup: " + "; ".join(p_det) + ". At fixed H(1e-2): "
+                     + "; ".join(ph_det),
+                     (f"on figures 18, 19; as printed ('s/sigma decreases or sigma/d increases'): {p_ok} signs agree, "
+                      f"{p_bad} disagree at fixed holdup ({ph_ok}, {ph_bad} at fixed H); as §6 states it (s_hat up or "
+                      f"d_hat down: rougher, slower): {verdict_label(verdict_of(t_ok, t_bad), t_ok, t_bad)} at fixed "
+                      f"holdup ({th_ok}, {th_bad} at fixed H). The two forms are the paper's own disagreement (for "
+                      f"s_hat they have opposite signs; erratum N10)")
+                     if p_ok + p_bad + ph_ok + ph_bad else "no flowing state of figures 18, 19 with a flowing "
+                                                          "neighbour in s_hat or d_hat", pr,
+                     verdict_fixed_H=verdict_of(ph_ok, ph_bad, pr), verdict_s6=verdict_of(t_ok, t_bad, pr),
+                     label_s6=verdict_label(verdict_of(t_ok, t_bad, pr), t_ok, t_bad)))
     order = ["i", "ii", "iii", "iv", "v", "vi", "vii", "viii", "ix", "x", "xi", "xii"]
     rows.sort(key=lambda r: order.index(r["id"]))
     for r in rows:
@@ -304,4 +401,5 @@ def alpha_ranges(vals):
     return ", ".join(f"{a:g}" if a == b else f"{a:g}-{b:g}" for a, b in out) + " deg"
 
 
-__all__ = ["TEXT", "TRENDS", "alpha_ranges", "conclusions", "dilute_layer", "trend_check", "window_text"]
+__all__ = ["ABOUT", "TEXT", "TRENDS", "VERDICTS", "alpha_ranges", "conclusions", "dilute_layer", "proved_absent",
+           "trend_check", "verdict_label", "verdict_of", "window_text"]

@@ -384,7 +384,7 @@ def plot(res: dict, path) -> Path:
 
     combos, rows = res["combos"], res["rows"]
     nums = _numbers_in(rows)
-    code = {"agrees": 2, "disagrees": 0, "not testable": 1}
+    code = {"agrees": 2, "disagrees": 0, "disagrees (proved)": 0, "not testable": 1}
     caption = {a: v[0][0] for a, v in AMBIGUITIES.items()}
     M = np.full((len(combos), len(nums)), np.nan)
     for r in rows:
@@ -417,8 +417,9 @@ def plot(res: dict, path) -> Path:
     axes[0].set_yticklabels([", ".join(marks[order[k]]) for k in ticks], fontsize=8)
     axes[0].set_ylabel(f"{len(combos)} combinations of the switches, most agreements first")
     from matplotlib.patches import Patch
-    fig.legend(handles=[Patch(color="#1a9850", label="agrees"), Patch(color="#d7301f", label="disagrees"),
-                        Patch(color="#bdbdbd", label="not testable (no flowing state where the number is read)")],
+    fig.legend(handles=[Patch(color="#1a9850", label="agrees"),
+                        Patch(color="#d7301f", label="disagrees (or proved: no flowing state where the paper draws one)"),
+                        Patch(color="#bdbdbd", label="not testable")],
                loc="outside lower center", ncol=3, fontsize=9)
     for ax in axes:
         for x in np.arange(len(nums) - 1) + 0.5:
@@ -466,17 +467,18 @@ def summary_markdown(res: dict) -> list:
         lines.append(f"Each switch flipped alone from `{name}` (caption's ambiguities; {base} agree at the base): "
                      + "; ".join(f"{k}={v}: {c - base:+d}" for k, v, c, _ in fl[1:]) + ".")
         lines.append("")
-    lines.append("Per stated number, over the combinations at their best ambiguity choice (agrees / disagrees / "
-                 "not testable, i.e. no flowing state where it is read):")
+    lines.append("Per stated number, over the combinations at their best ambiguity choice (disagrees, proved: the "
+                 "census finds no flowing state where the paper draws one):")
     lines.append("")
-    lines += ["| stated number | agrees | disagrees | not testable |", "|---|---|---|---|"]
+    lines += ["| stated number | agrees | disagrees | disagrees, proved | not testable |", "|---|---|---|---|---|"]
     best = {i: amb for _, i, amb, _ in ranked}
     for n in nums:
-        cnt = {"agrees": 0, "disagrees": 0, "not testable": 0}
+        cnt = {"agrees": 0, "disagrees": 0, "disagrees (proved)": 0, "not testable": 0}
         for r in rows:
             if r["number"] == n and all(r[a] == best[r["combo"]][a] for a in NUMBERS[n][1]):
                 cnt[r["verdict"]] += 1
-        lines.append(f"| {n} | {cnt['agrees']} | {cnt['disagrees']} | {cnt['not testable']} |")
+        lines.append(f"| {n} | {cnt['agrees']} | {cnt['disagrees']} | {cnt['disagrees (proved)']} | "
+                     f"{cnt['not testable']} |")
     lines.append("")
     second = next((x[0] for x in ranked if x[0] < top), None)
     if len(tops) == 1 and second is not None and top - second >= 2:

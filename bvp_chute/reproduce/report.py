@@ -12,6 +12,7 @@ import datetime
 import json
 import math
 import platform
+import textwrap
 import time
 from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
@@ -25,6 +26,7 @@ from ..solve.attempt import FROZEN_W
 from ..solve.energy import BOUND_ASSUMPTIONS, BOUND_CASES
 from ..studies.parallel import executor_for
 from .cases import GROUPS, SPECS, case_of, parse_target
+from .conclusions import TEXT as CONCLUSION_TEXT
 from .conclusions import alpha_ranges, conclusions, window_text
 from .existence import contradictions, scan_existence, summary_rows
 from .figplots import plot_existence
@@ -36,6 +38,111 @@ from .states import CLOSURE_SENSITIVE, OTHER_CLOSURES, PRESETS, TREND_STEPS, sho
 ERRATUM_OF = {"b_reading": "9 ((17): B's grouping)", "b_length": "8 ((16), (46) vs (B15): sigma or d)",
               "g2_prefactor": "7 ((46): G2's prefactor)", "wall_friction": "17 ((15) vs (B24): 2 mu_w or "
                                                                             "(pi/2) mu_w)"}
+
+#: no line of REPORT.md is longer than this (prose is wrapped; tables are kept short)
+MAX_LINE = 400
+#: the folder of the per-figure pages (and the conclusions' page), relative to the report
+PAGEDIR = "figures"
+_SYMBOL = {"supported": "✓", "contradicted": "✗", "mixed": "±", "not testable": "–", "disagrees (proved)": "✗!"}
+
+
+def wrap_markdown(lines, width: int = 100) -> list:
+    """Prose lines longer than ``width`` wrapped (list items keep their indent); table rows, headings,
+    pictures and code fences are left as they are."""
+    out, fence = [], False
+    for line in lines:
+        for ln in str(line).split("\n"):
+            if ln.startswith("```"):
+                fence = not fence
+            if fence or len(ln) <= width or ln.lstrip().startswith(("|", "#", "![")):
+                out.append(ln)
+                continue
+            lead = len(ln) - len(ln.lstrip())
+            item = ln.lstrip().startswith(("- ", "* ")) or ln.lstrip()[:3].rstrip(".").isdigit()
+            out.append(textwrap.fill(ln, width, initial_indent="", subsequent_indent=" " * (lead + (2 if item else 0)),
+                                     break_long_words=False, break_on_hyphens=False))
+    return "\n".join(out).split("\n")
+
+
+def _figure_cell(spec, by: dict, stated_rows) -> str:
+    """One symbol and one short reason: a figure under one reading."""
+    n = len(spec.scenes)
+    k = sum(bool(by[name].flowing) for name in spec.scenes)
+    mine = [r for r in stated_rows if r["figure"] == spec.number]
+    agree = sum(r["verdict"] == "agrees" for r in mine)
+    tested = sum(r["verdict"] in ("agrees", "disagrees") for r in mine)
+    if k == 0:
+        kinds = sorted({by[name].verdict for name in spec.scenes} - {"nothing"})
+        return "✗! no flow" + (f" ({', '.join(kinds)} only)" if kinds else " (no steady state)")
+    head = "✓" if k == n else "◐"
+    cell = f"{head} {k}/{n} curves flow" if n > 1 else f"{head} flows"
+    if tested:
+        cell += f"; stated {agree}/{tested} agree"
+        if agree < tested and head == "✓":
+            cell = "±" + cell[1:]
+    return cell
+
+
+def glance_tables(cases: dict, stated: dict, concl: dict, numbers) -> list:
+    """The report's first screen: figures x readings and conclusions (i)-(xii) x readings."""
+    rds = list(cases)
+    lines = ["| figure | the paper draws | " + " | ".join(f"`{rd}`" for rd in rds) + " |",
+             "|---|---|" + "---|" * len(rds)]
+    for n in numbers:
+        spec = SPECS[n]
+        what = spec.caption.split(";")[0]
+        what = what if len(what) <= 60 else what[:57] + "..."
+        lines.append(f"| [{n}]({PAGEDIR}/fig{n:02d}.md) | {what} | "
+                     + " | ".join(_figure_cell(spec, {nm: cases[rd][nm] for nm in spec.scenes}, stated[rd])
+                                  for rd in rds) + " |")
+    lines += ["", "✓ every curve has a flowing state; ◐ some do; ± flows, but a stated number disagrees; ✗! no "
+              "flowing state for any curve: the census (every steady state) proves the paper's flow absent. "
+              "\"stated k/m\": of the numbers the text states for that figure, k agree.", ""]
+    lines += ["| conclusion | " + " | ".join(f"`{rd}`" for rd in rds) + " |", "|---|" + "---|" * len(rds)]
+    for cid in [r["id"] for r in next(iter(concl.values()))]:
+        cells = []
+        for rd in rds:
+            r = next(x for x in concl[rd] if x["id"] == cid)
+            c = _SYMBOL.get(r["verdict"], "?") + " " + r["verdict"]
+            if r["verdict"] in ("supported", "contradicted", "mixed"):
+                c += f" {r['n_ok']}/{r['n_bad']}"
+            cells.append(c)
+        text = CONCLUSION_TEXT[cid]
+        lines.append(f"| [({cid})]({PAGEDIR}/conclusions.md#{cid}) {text[:70] + ('...' if len(text) > 70 else '')} | "
+                     + " | ".join(cells) + " |")
+    lines += ["", "✓ supported; ✗ contradicted; ± mixed (a/b: agreeing/disagreeing pieces of evidence on the cases "
+              "the conclusion is about); ✗! disagrees, proved (those cases have no flowing state); – not testable. "
+              "The rule: `bvp_chute/reproduce/conclusions.py`; each conclusion's evidence: "
+              f"[`{PAGEDIR}/conclusions.md`]({PAGEDIR}/conclusions.md).", ""]
+    return lines
+
+
+def conclusions_page(concl: dict) -> list:
+    """Every conclusion's evidence, per reading (the numbers the report's table summarises)."""
+    lines = ["# Conclusions (i)-(xii): the evidence", "", "Back to [the report](../REPORT.md).", ""]
+    ids = [r["id"] for r in next(iter(concl.values()))]
+    for cid in ids:
+        lines += [f"## ({cid})", "", f"*{CONCLUSION_TEXT[cid]}*", ""]
+        for rd, rows in concl.items():
+            r = next(x for x in rows if x["id"] == cid)
+            extra = "".join(f"; {k.replace('_', ' ')}: {r[k]}" for k in ("verdict_fixed_H", "label_s6") if k in r)
+            lines.append(f"- `{rd}`: **{r['label']}**{extra}" + (f". {r['why']}" if r["why"] else ""))
+            if r["numbers"] and r["numbers"] != "-":
+                lines.append(f"  - numbers: {r['numbers']}")
+        lines.append("")
+    return lines
+
+
+def figure_page(n: int, section: str, stated: dict) -> list:
+    """The page of one figure: its section (curves, picture, states) and its stated numbers in full."""
+    sec = section.replace(f"]({FIGDIR}/", "](../reproduce/figures/").replace("Data: `reproduce/", "Data: `../reproduce/")
+    lines = [f"# Figure {n}", "", "Back to [the report](../REPORT.md).", "", sec, ""]
+    rows = {rd: [r for r in rs if r["figure"] == n] for rd, rs in stated.items()}
+    if any(rows.values()):
+        lines += ["## What the paper states, and the verdicts", ""]
+        lines += stated_section(rows)
+    return lines
+
 
 
 def _f(v, spec=".3g"):
@@ -138,35 +245,51 @@ def stated_section(rows_by: dict) -> list:
             lines.append(f"| {i if first else ''} | {r['figure'] if first else ''} | {r['statement'] if first else ''} "
                          f"| {r['paper'] if first else ''} | `{rd}` | {r['ours']} | {r['criterion'] if first else ''} | "
                          f"**{r['verdict']}**" + (f": {r['why']}" if r["why"] else "") + " |")
-    lines += ["", "| reading | agree | disagree | not testable |", "|---|---|---|---|"]
+    return lines + [""] + _stated_counts(rows_by)
+
+
+def _stated_counts(rows_by: dict) -> list:
+    lines = ["| reading | agree | disagree | disagree, proved | not testable |", "|---|---|---|---|---|"]
     for rd, rows in rows_by.items():
-        c = {k: sum(r["verdict"] == k for r in rows) for k in ("agrees", "disagrees", "not testable")}
-        lines.append(f"| `{rd}` | {c['agrees']} | {c['disagrees']} | {c['not testable']} |")
+        c = {k: sum(r["verdict"] == k for r in rows) for k in ("agrees", "disagrees", "disagrees (proved)",
+                                                               "not testable")}
+        lines.append(f"| `{rd}` | {c['agrees']} | {c['disagrees']} | {c['disagrees (proved)']} | {c['not testable']} |")
     return lines
 
 
-def conclusions_section(rows_by: dict) -> list:
-    lines = ["| conclusion | " + " | ".join(f"`{rd}`" for rd in rows_by) + " |",
-             "|---|" + "---|" * len(rows_by)]
-    ids = [r["id"] for r in next(iter(rows_by.values()))]
-    for i in ids:
-        rs = [next(r for r in rows if r["id"] == i) for rows in rows_by.values()]
-        lines.append(f"| ({i}) | " + " | ".join(f"**{r['verdict']}**" + (f" (at fixed H: {r['verdict_fixed_H']})"
-                                                                       if "verdict_fixed_H" in r else "")
-                                               for r in rs) + " |")
-    lines += ["", "| reading | supported | contradicted | not testable |", "|---|---|---|---|"]
+def stated_compact(rows_by: dict) -> list:
+    """The stated numbers, one row each, the verdict per reading (details on the figure pages)."""
+    rds = list(rows_by)
+    first = next(iter(rows_by.values()))
+    lines = ["| # | figure | statement | paper | " + " | ".join(f"`{rd}`" for rd in rds) + " |",
+             "|---|---|---|---|" + "---|" * len(rds)]
+    for r0 in first:
+        st = r0["statement"] if len(r0["statement"]) <= 90 else r0["statement"][:87] + "..."
+        cells = [next(x for x in rows_by[rd] if x["id"] == r0["id"])["verdict"] for rd in rds]
+        lines.append(f"| {r0['id']} | [{r0['figure']}]({PAGEDIR}/fig{r0['figure']:02d}.md) | {st} | {r0['paper']} | "
+                     + " | ".join(cells) + " |")
+    return lines + [""] + _stated_counts(rows_by)
+
+
+def conclusions_compact(rows_by: dict) -> list:
+    """Per conclusion and reading: the verdict with its counts and its one-line reason."""
+    rds = list(rows_by)
+    lines = ["| conclusion | " + " | ".join(f"`{rd}`" for rd in rds) + " |", "|---|" + "---|" * len(rds)]
+    for cid in [r["id"] for r in next(iter(rows_by.values()))]:
+        cells = []
+        for rd in rds:
+            r = next(x for x in rows_by[rd] if x["id"] == cid)
+            cell = r["label"] + (f"; at fixed H: {r['verdict_fixed_H']}" if "verdict_fixed_H" in r else "") \
+                + (f"; §6's form: {r['label_s6']}" if "label_s6" in r else "")
+            cells.append(cell)
+        lines.append(f"| [({cid})]({PAGEDIR}/conclusions.md#{cid}) | " + " | ".join(cells) + " |")
+    lines += ["", "| reading | supported | contradicted | mixed | disagrees, proved | not testable |",
+              "|---|---|---|---|---|---|"]
     for rd, rows in rows_by.items():
-        c = {k: sum(r["verdict"] == k for r in rows) for k in ("supported", "contradicted", "not testable")}
-        lines.append(f"| `{rd}` | {c['supported']} | {c['contradicted']} | {c['not testable']} |")
-    lines.append("")
-    for i in ids:
-        r0 = next(r for r in next(iter(rows_by.values())) if r["id"] == i)
-        lines += [f"**({i})** *{r0['text']}*", ""]
-        for rd, rows in rows_by.items():
-            r = next(x for x in rows if x["id"] == i)
-            lines.append(f"- `{rd}`: **{r['verdict']}**" + (f" ({r['why']})" if r["why"] else "")
-                         + (f". {r['numbers']}" if r["numbers"] and r["numbers"] != "-" else ""))
-        lines.append("")
+        c = {k: sum(r["verdict"] == k for r in rows) for k in ("supported", "contradicted", "mixed",
+                                                               "disagrees (proved)", "not testable")}
+        lines.append(f"| `{rd}` | {c['supported']} | {c['contradicted']} | {c['mixed']} | {c['disagrees (proved)']} | "
+                     f"{c['not testable']} |")
     return lines
 
 
@@ -272,8 +395,12 @@ def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=None, job
     out = outdir / "REPORT.md"
     lat = outdir / "results" / "lattice.json"
     lattice = json.loads(lat.read_text()) if lat.exists() else None
-    return runlog.write_text(out, "\n".join(_report(target, numbers, readings, cases, sections, stated, concl, scan,
-                                                    seconds, lattice)) + "\n")
+    for n in numbers:
+        runlog.write_text(outdir / PAGEDIR / f"fig{n:02d}.md", "\n".join(wrap_markdown(figure_page(n, sections[n],
+                                                                                                 stated))) + "\n")
+    runlog.write_text(outdir / PAGEDIR / "conclusions.md", "\n".join(wrap_markdown(conclusions_page(concl))) + "\n")
+    return runlog.write_text(out, "\n".join(wrap_markdown(_report(target, numbers, readings, cases, sections, stated,
+                                                                  concl, scan, seconds, lattice))) + "\n")
 
 
 def _version() -> str:
@@ -305,7 +432,10 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
              f"scipy {scipy.__version__}, Python {platform.python_version()}) on "
              f"{datetime.date.today().isoformat()}; {seconds:.0f} s (solved cases are cached; a rerun only redraws). "
              "Every number below is computed by that run.", "",
-             "How to read it.", "",
+             "## At a glance", ""]
+    lines += glance_tables(cases, stated, concl, numbers)
+    lines += what_the_paper_computed(lattice)
+    lines += ["## How to read it", "",
              "- Readings: `derived` (what the derivation decides, the default), `printed` (every computable term as "
              "printed, bulk and wall, (17) read by one solidus rule), `printed_wall` (the wall terms as printed on the "
              "derived bulk; called `printed` in reports before the lattice study) and `paper_fit` (a calibration to "
@@ -316,7 +446,7 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
              "converges to as a static bed too; it has the census's numbers and is not drawn. The states are the census's "
              "(`bvp_chute.solve.census`: every zero of the wall residual, found by shooting from the free surface, "
              "each polished by collocation), so \"no steady state\" is what the census showed, with its certificate; "
-             "where the energy bound proves non-existence too, the report says so.",
+             "where the paper draws a flow and the census has none, the verdict is a disagreement, proved.",
              "- The amount of material: where the paper states the mean nu (figures 4, 5, 9, 10) the holdup is "
              "mean nu x H/d, and the model's H is the output: each (H/d, mean nu) pair is one datum, since mean nu "
              "= holdup/H by construction. Elsewhere the caption's H/d is the target, measured where nu falls to "
@@ -326,24 +456,26 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
              "one, and fig11_alpha17 = fig17_r0.9 = fig18_s0 = fig19_dhat1.",
              "- The transcription of the paper has no figure data, so a figure is \"reproduced\" here only in what "
              "can be computed: whether its cases have flowing states, the numbers the text states, and the shapes "
-             "the text describes.", ""]
-    lines += what_the_paper_computed(lattice) + ["## Summary", ""]
+             "the text describes. Each figure's page (`figures/figNN.md`) has its curves, picture, every state and "
+             "its stated numbers in full.", ""]
+    lines += ["## Summary", ""]
     lines += counts_table(cases) + [""]
     lines += summary_table(cases, set(numbers)) + [""]
     lines += ["## Figures", ""]
-    for n in numbers:
-        lines += [sections[n], ""]
+    lines += [f"- [Figure {n}]({PAGEDIR}/fig{n:02d}.md): {SPECS[n].caption}" for n in numbers] + [""]
     lines += ["## Stated numbers", "", "Criteria are in `bvp_chute/reproduce/stated.py` and were fixed before the "
-              "results were seen.", ""]
-    lines += stated_section(stated) + [""]
+              "results were seen; the numbers and the criterion of each are on its figure's page.", ""]
+    lines += stated_compact(stated) + [""]
     lines += ["## Conclusions (i)-(xii)", "",
-              "Trends are derivatives by continuation one step either side of each flowing state ("
+              "Each conclusion is tested on the cases it is about (`ABOUT` in `bvp_chute/reproduce/conclusions.py`), "
+              "every flowing state or trend sign one piece of evidence; supported / contradicted when all agree / "
+              "disagree, mixed otherwise, with the counts. Trends are derivatives by continuation one step either "
+              "side of each flowing state ("
               + ", ".join(f"{k} {v[1]:g}{' (relative)' if v[2] == 'rel' else ''}" for k, v in TREND_STEPS.items())
-              + "): the verdict is with the material fixed "
-              "(continuation at fixed holdup; for (viii) in the holdup itself), and the verdict at fixed H(1e-2), "
-              "the way the paper's figures compare their curves, is given beside it. (x) marks a sign against the "
-              "conclusion. Each state is named by its case, its H(1e-2) and its holdup (its branch).", ""]
-    lines += conclusions_section(concl) + [""]
+              + ") with the material fixed (for (viii) in the holdup itself); the verdict at fixed H(1e-2), the way "
+              f"the paper's figures compare their curves, is beside it on [`{PAGEDIR}/conclusions.md`]"
+              f"({PAGEDIR}/conclusions.md), with every number.", ""]
+    lines += conclusions_compact(concl) + [""]
     if scan is not None:
         lines += ["## Existence without the solver: the alpha window of figure 3's walls", ""]
         lines += existence_section(scan, f"{FIGDIR}/existence_fig3_walls.png") + [""]

@@ -19,6 +19,10 @@ criteria are stated with each check and fixed before looking at the results:
 * figure 11: the saltation height grows with alpha across the curves (and at each curve,
   by continuation); the velocity is nearly constant there: the saltation region carries at
   most ``CONSTANT_SHARE`` = 10 % of the velocity increase.
+
+Proved beats found: where the paper draws a flow and the census (every steady state of the case)
+finds no flowing state, the verdict is ``disagrees (proved)``, with the census's and the energy
+bound's reason; ``not testable`` is left for what cannot be computed (no data, a case not solved).
 """
 from __future__ import annotations
 
@@ -48,6 +52,15 @@ def _nothing(case) -> str:
             f"({case.bound['statement']})")
 
 
+PROVED = "disagrees (proved)"
+
+
+def _missing(case) -> str:
+    """The verdict for a statement about a flow the case does not have: proved absent when the case
+    was solved (the census is complete), not testable when it was not."""
+    return "not testable" if case is None else PROVED
+
+
 def _pick(case, H_paper=None):
     fl = case.flowing if case is not None else []
     if not fl:
@@ -67,7 +80,7 @@ def mean_nu_rows(cases: dict, figures) -> list:
         crit = f"holdup = {nu} x {H:g} = {nu * H:.4g}; H(1e-2) within {H_RTOL:.0%} of {H:g}"
         s = _pick(case, H)
         if s is None:
-            rows.append(_row(f"meannu_fig{fig}", fig, stmt, f"{nu} (H/d {H:g})", "-", crit, "not testable",
+            rows.append(_row(f"meannu_fig{fig}", fig, stmt, f"{nu} (H/d {H:g})", "-", crit, _missing(case),
                              _nothing(case)))
             continue
         ok = abs(s.H["0.01"] / H - 1) <= H_RTOL
@@ -86,7 +99,7 @@ def w_ratio_row(cases: dict) -> dict:
     crit = f"w(0.2 H)/w(0) in [{W02_RANGE[0]}, {W02_RANGE[1]}]"
     s = _pick(cases.get("fig4"), 20.0)
     if s is None:
-        return _row("w02_fig4", 4, stmt, "0.2", "-", crit, "not testable", _nothing(cases.get("fig4")))
+        return _row("w02_fig4", 4, stmt, "0.2", "-", crit, _missing(cases.get("fig4")), _nothing(cases.get("fig4")))
     v = s.metrics["w_ratio_02H"]
     ok = W02_RANGE[0] <= v <= W02_RANGE[1]
     return _row("w02_fig4", 4, stmt, "0.2", f"{v:.3f}", crit, "agrees" if ok else "disagrees")
@@ -108,7 +121,7 @@ def sharp_w_rows(cases: dict, figures) -> list:
         crit = f"mean |dw/deta| on [0, 0.1 H] >= {SHARP_RATIO:g} x that on [0.1 H, 0.9 H]"
         s = _pick(cases.get(name))
         if s is None:
-            rows.append(_row(f"sharpw_fig{fig}", fig, stmt, "~0.1 H", "-", crit, "not testable",
+            rows.append(_row(f"sharpw_fig{fig}", fig, stmt, "~0.1 H", "-", crit, _missing(cases.get(name)),
                              _nothing(cases.get(name))))
             continue
         g = s.metrics["w_gradient_ratio_01H"]
@@ -146,7 +159,8 @@ def transition_rows(cases: dict, specs, figures) -> list:
             else:
                 pairs.append((mu, nu_wall_peak(s.metrics)))
         if len(pairs) < 2:
-            rows.append(_row(f"numu_fig{fig}", fig, stmt, f"{paper}", "-", crit, "not testable",
+            solved = all(cases.get(n) is not None for n in specs[fig].scenes)
+            rows.append(_row(f"numu_fig{fig}", fig, stmt, f"{paper}", "-", crit, PROVED if solved else "not testable",
                              f"flowing states for {len(pairs)} of {len(specs[fig].scenes)} mu values "
                              f"(none at {', '.join(missing)}); "
                              + _nothing(cases.get(specs[fig].scenes[0]))))
@@ -175,7 +189,8 @@ def k_sign_row(cases: dict, specs) -> dict:
         else:
             pairs.append((mu, s.metrics["K_wall"] > 0))
     if len(pairs) < 2:
-        return _row("ksign_fig16", 16, stmt, "0.21", "-", crit, "not testable",
+        solved = all(cases.get(n) is not None for n in specs[16].scenes)
+        return _row("ksign_fig16", 16, stmt, "0.21", "-", crit, PROVED if solved else "not testable",
                     f"flowing states for {len(pairs)} of {len(specs[16].scenes)} mu values; "
                     + _nothing(cases.get(specs[16].scenes[0])))
     br = _bracket(pairs)
@@ -207,7 +222,7 @@ def saltation_rows(cases: dict, specs) -> list:
     stmt = "the height of the saltation region increases as alpha increases (figure 11)"
     crit = "h_salt = H - eta(nu = max nu / 2) increases with alpha across the curves and by continuation at each"
     if not fl:
-        rows.append(_row("salt_fig11", 11, stmt, "increases", "-", crit, "not testable",
+        rows.append(_row("salt_fig11", 11, stmt, "increases", "-", crit, _missing(cases.get(specs[11].scenes[0])),
                          _nothing(cases.get(specs[11].scenes[0]))))
     else:
         across = [(a, s.metrics["saltation_height"]) for a, s in fl]
@@ -224,7 +239,7 @@ def saltation_rows(cases: dict, specs) -> list:
     stmt = "the mean velocity is roughly constant in the saltation region (figure 11(a))"
     crit = f"the saltation region carries at most {CONSTANT_SHARE:.0%} of the velocity increase u(H) - u_w"
     if not fl:
-        rows.append(_row("saltu_fig11", 11, stmt, "roughly constant", "-", crit, "not testable",
+        rows.append(_row("saltu_fig11", 11, stmt, "roughly constant", "-", crit, _missing(cases.get(specs[11].scenes[0])),
                          _nothing(cases.get(specs[11].scenes[0]))))
     else:
         sh = [(a, s.metrics["saltation_velocity_share"]) for a, s in fl]
@@ -249,4 +264,4 @@ def stated_numbers(cases: dict, specs, figures=None) -> list:
     return rows
 
 
-__all__ = ["CONSTANT_SHARE", "H_RTOL", "MEAN_NU", "SHARP_RATIO", "W02_RANGE", "stated_numbers", "trend_derivative"]
+__all__ = ["CONSTANT_SHARE", "H_RTOL", "PROVED", "MEAN_NU", "SHARP_RATIO", "W02_RANGE", "stated_numbers", "trend_derivative"]

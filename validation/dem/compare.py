@@ -46,7 +46,7 @@ if str(ROOT) not in sys.path:
 
 import bvp_chute  # noqa: E402
 from bvp_chute import ModelOptions, Scene, SolverOptions, solve  # noqa: E402
-from bvp_chute.reproduce.states import PRESETS, StateRecord, cache_key, record, solve_case  # noqa: E402
+from bvp_chute.reproduce.states import StateRecord, cache_key, record, solve_case  # noqa: E402
 from bvp_chute.io.runlog import record_edit  # noqa: E402
 from bvp_chute.solve.admissibility import CLASSES  # noqa: E402
 
@@ -656,7 +656,9 @@ def replace_section(path: Path, header: str, body: str) -> None:
 
 def write_text(doc, report=None, readme=None) -> None:
     if report is not None:
-        replace_section(Path(report), REPORT_HEADER, report_section(doc))
+        # REPORT.md keeps every line short (issue 22): the section's prose wrapped like the report's
+        from bvp_chute.reproduce.report import wrap_markdown
+        replace_section(Path(report), REPORT_HEADER, "\n".join(wrap_markdown(report_section(doc).split("\n"))))
         # REPORT.md is chute reproduce's file: its run record learns the new checksum, so the
         # next reproduce rewrites it instead of moving it aside as a file chute did not write
         record_edit(Path(report), "python validation/dem/compare.py")
