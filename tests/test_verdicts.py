@@ -151,3 +151,14 @@ def test_no_line_of_the_committed_report_is_longer_than_400_characters():
     long = [(i + 1, len(x)) for i, x in enumerate(lines) if len(x) > MAX_LINE]
     assert not long, f"lines longer than {MAX_LINE} characters (line, length): {long[:10]}"
     assert lines[0].startswith("# ") and any(x == "## At a glance" for x in lines[:12])
+
+
+def test_i_needs_a_flow_at_every_scanned_inclination():
+    from bvp_chute.reproduce.existence import SOLVER_ALPHAS
+    every = list(SOLVER_ALPHAS)
+    rows = [dict(reading="derived", s_hat=0.0, window=(5, 60), never=[], flows=every, others=[]),
+            dict(reading="derived", s_hat=0.2, window=(5, 60), never=[], flows=[20.0], others=[])]
+    r = _row(C.conclusions(_all_cases(), "derived", existence_rows=rows), "i")
+    assert r["verdict"] == "mixed" and (r["n_ok"], r["n_bad"]) == (1, 1)    # one flow at 20 deg is not "arbitrary"
+    rows[1]["flows"] = every
+    assert _row(C.conclusions(_all_cases(), "derived", existence_rows=rows), "i")["verdict"] == "supported"

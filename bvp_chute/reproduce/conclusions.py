@@ -230,12 +230,15 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
         parts = [f"s_hat {r['s_hat']:g}: bound window at holdup 8 {window_text(r['window'])}, no flow at any holdup at "
                  f"{alpha_ranges(r['never']) or 'no alpha'}; solver flowing at {alpha_ranges(r['flows']) or 'no alpha'}"
                  for r in mine]
-        # each wall is one piece of evidence: steady flow at every inclination scanned, or not
-        ok = sum(1 for r in mine if not r["never"] and r["flows"])
-        bad = sum(1 for r in mine if r["never"])
-        rows.append(_row("i", ok, bad, "; ".join(parts),
-                         "per wall: flows at every scanned alpha, or the energy bound excludes flow at some "
-                         "(a proof for that wall)" if mine else "the existence scan has no row for this reading"))
+        # each wall is one piece of evidence: a flowing state at every inclination the census scanned, or
+        # not (the census is complete; where the bound excludes flow at some alpha, that is a proof too)
+        from .existence import SOLVER_ALPHAS
+        every = set(SOLVER_ALPHAS)
+        ok = sum(1 for r in mine if every <= set(r["flows"]))
+        rows.append(_row("i", ok, len(mine) - ok, "; ".join(parts),
+                         f"per wall (figure 3's three): a flowing state at every alpha of {min(every):g}-{max(every):g} "
+                         f"deg the census scanned, at holdup 8" if mine else
+                         "the existence scan has no row for this reading"))
     else:
         rows.append(_row("i", 0, 0, "-", "the existence scan was not run"))
 

@@ -136,6 +136,7 @@ def conclusions_page(concl: dict) -> list:
 def figure_page(n: int, section: str, stated: dict) -> list:
     """The page of one figure: its section (curves, picture, states) and its stated numbers in full."""
     sec = section.replace(f"]({FIGDIR}/", "](../reproduce/figures/").replace("Data: `reproduce/", "Data: `../reproduce/")
+    sec = sec.split("\n", 1)[1].lstrip("\n") if sec.startswith(f"### Figure {n}") else sec
     lines = [f"# Figure {n}", "", "Back to [the report](../REPORT.md).", "", sec, ""]
     rows = {rd: [r for r in rs if r["figure"] == n] for rd, rs in stated.items()}
     if any(rows.values()):
@@ -395,6 +396,7 @@ def reproduce(target: str, outdir, reading=None, cache_dir=None, quiet=None, job
     out = outdir / "REPORT.md"
     lat = outdir / "results" / "lattice.json"
     lattice = json.loads(lat.read_text()) if lat.exists() else None
+    (outdir / PAGEDIR).mkdir(parents=True, exist_ok=True)
     for n in numbers:
         runlog.write_text(outdir / PAGEDIR / f"fig{n:02d}.md", "\n".join(wrap_markdown(figure_page(n, sections[n],
                                                                                                  stated))) + "\n")
