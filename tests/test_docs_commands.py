@@ -92,13 +92,13 @@ COMMANDS = {
     ("README.md", "chute reproduce fig10 --out rep"):
         slow("every reading's states of figure 10; test_reproduce.py checks the groups"),
     ("README.md", "chute reproduce lattice --out validation/results --jobs 2"):
-        skip("about 2.4 h on two cores; test_lattice.py checks the merging, the pruning, the ranking and a rerun"),
+        skip("about 15-19 h on two cores; test_lattice.py checks the merging, the pruning, the ranking and a rerun"),
     ("README.md", "chute reproduce lattice --reduced --out validation/results --jobs 2"):
-        skip("about an hour on two cores (validation/results/lattice.md); test_lattice.py checks it in small"),
+        skip("about 90 min on two cores (beside other jobs) (validation/results/lattice.md); test_lattice.py checks it in small"),
     ("README.md", "chute reproduce lattice --reduced --numbers meannu_fig9,meannu_fig10 --out lat --jobs 2"):
         slow("192 models of figures 9-10; test_lattice.py checks merging, pruning, ranking and a rerun fast"),
     ("README.md", "chute reproduce all --out validation --jobs 2"):
-        skip("16 min on two cores; test_reproduce.py::test_reproduce_all (slow) builds the same report"),
+        skip("28 min on two cores (cold); test_reproduce.py::test_reproduce_all (slow) builds the same report"),
     ("README.md", "chute bench --out bench"):
         slow("the work-precision study, about 2 min; the tutorial's chute bench --quick is its one-state run"),
     ("README.md", "chute extremes --out ext"):

@@ -15,9 +15,15 @@ Two reductions, both exact (neither can change a number, so neither can change t
   system are equal for a scene compute the same model there (e.g. ``b_length`` and
   ``g2_prefactor`` do nothing where d_hat = 1, ``wall_friction`` nothing where mu_w = 0), so the
   scene is solved once per distinct vector;
-* **the energy bound prunes** (:func:`bvp_chute.solve.existence_bound`): where it proves that no
-  flowing state exists at the scene's holdup, the case has no flowing state and is not solved
-  (the census would find none; a test checks this on every pruned combination of one set).
+* **the energy bound prunes** (:func:`bvp_chute.solve.existence_bound`), in its two cases that
+  exclude steady flow at every holdup (``PRUNING_CASES``): the case has no flowing state and is
+  not solved (a test solves every pruned combination of one set by the census all the same).  Its
+  third case, the minimum holdup m_min, does not prune: the lattice's own check found a flowing
+  state (census and collocation agreeing to 1e-11) at a holdup the m_min case excludes (figure 5,
+  b_reading = linear, g2_prefactor = sigma0_over_sigma, f0_collision = mu, f3_bracket = nu_chi:
+  holdup 3.282 < m_min 3.713), because the wall's supply q_w/w changes sign between two of the
+  bound's nu samples, so it takes every small positive value and m_min is 0 (a flaw of the bound,
+  tests/test_lattice.py).
 
 Axes with nothing to test are said so (``UNTESTABLE_AXES``).  The ranking counts, for every
 point of the lattice (switches x ambiguities), how many stated numbers agree; a stated number
@@ -80,11 +86,13 @@ NUMBERS = {
     "ksign_fig16": ((16,), ()),
 }
 LATTICE_VERSION = 1
+#: the existence bound's cases the lattice prunes by (module docstring: not its m_min case)
+PRUNING_CASES = ("no_flow_dissipative", "no_flow_productive")
 #: The reduced lattice (``--reduced``): three switches held at one value, with why.  Only the first
 #: is exact for the numbers: the top-down core (phi, K) and the wall residual do not contain the shear
 #: rate, so nu, H, w and K_w are the same under (54), and only the velocity (and through it the plug
 #: class) can differ.  The other two are held to make the lattice fit a session (the full one, 768
-#: combinations, about 9200 distinct models of which about 7000 need the census: some 2.4 h on 2 cores).
+#: combinations, about 9200 distinct models: some 15-19 h on 2 cores at the 8-10 models a minute measured).
 REDUCED = {
     "shear_rate": ("eq38", "the stated numbers read nu, H, w and K_w, which (54) does not change (it drops F0 "
                            "from du/deta only); it can change a state's class only through the plug rule's "
@@ -168,12 +176,13 @@ def solve_task(args) -> dict:
     key = _key(task)
     path = Path(cache_dir) / f"{key}.json" if cache_dir is not None else None
     if path is not None and path.exists():
-        return json.loads(path.read_text())
+        cached = json.loads(path.read_text())
+        # pruned by the m_min case before it was found unsound: solve it now
+        if not (cached["pruned"] and cached["bound"]["case"] not in PRUNING_CASES):
+            return cached
     sc = scene_of(task.scene_name, dict(task.amb)).with_(model=model_of(dict(task.combo)))
     b = existence_bound(Problem.from_scene(sc, holdup=sc.holdup if sc.holdup is not None else 1.0))
-    # at a holdup the bound's m_min applies; at a height only its cases that exclude every holdup
-    excluded = b.excludes(sc.holdup) if sc.holdup is not None else b.case in ("no_flow_dissipative",
-                                                                              "no_flow_productive")
+    excluded = b.case in PRUNING_CASES
     out = {"key": key, "bound": {"case": b.case, "statement": b.statement, "min_holdup": b.min_holdup,
                                  "ratio_range": list(b.ratio_range), "wall_supply_range": list(b.wall_supply_range)}}
     if excluded:
