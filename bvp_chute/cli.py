@@ -920,8 +920,7 @@ def _reproduce_lattice(args) -> int:
         res = lattice.main(out, cache_dir=args.cache, executor=ex, progress=lambda m: prog.step(m),
                            reduced=args.reduced, numbers=nums, command=" ".join(["chute", *_Run.argv]))
     prog.close()
-    for line in res and lattice.summary_markdown(res)[:1]:
-        print(line)
+    print(res["summary"][0])
     print(f"wrote {', '.join(str(f) for f in res['files'])}")
     return 0
 

@@ -36,6 +36,7 @@ from .metrics import nu_wall_peak
 import numpy as np
 
 from ..model.scenes import BUILTIN
+from .existence import SOLVER_ALPHAS
 from .stated import CONSTANT_SHARE, trend_derivative
 
 SLIP_SHARE = 0.10
@@ -135,8 +136,6 @@ def verdict_label(v: str, n_ok: int, n_bad: int) -> str:
     return v
 
 
-_verdict = verdict_of
-
 
 def trend_check(states, param, checks, mode="fixed_holdup"):
     """(n_ok, n_bad, details) of the signs of d metric/d param over ``states``: [(label, record)].
@@ -232,7 +231,6 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
                  for r in mine]
         # each wall is one piece of evidence: a flowing state at every inclination the census scanned, or
         # not (the census is complete; where the bound excludes flow at some alpha, that is a proof too)
-        from .existence import SOLVER_ALPHAS
         every = set(SOLVER_ALPHAS)
         ok = sum(1 for r in mine if every <= set(r["flows"]))
         rows.append(_row("i", ok, len(mine) - ok, "; ".join(parts),
@@ -251,7 +249,8 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
     rows.append(_row("ii", 0, 0, num, "the experimental and simulation data are in the paper's figures, which the "
                                       "transcription does not hold; the stated numbers are checked instead"))
 
-    allfl = [(_label(n, s), s) for n, _, s in _flowing_states(cases, "all")]
+    fl = _flowing_states(cases, "all")
+    allfl = [(_label(n, s), s) for n, _, s in fl]
     proved_all = proved_absent(cases, "all")
 
     # (iii): every flowing state; "significant slip" is a threshold the paper does not state
@@ -277,7 +276,6 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
             return "rough"
         return "other"
 
-    fl = _flowing_states(cases, "all")
     smooth = [(_label(n, s), s) for n, _, s in fl if kind(n) == "smooth"]
     rough = [(_label(n, s), s) for n, _, s in fl if kind(n) == "rough"]
     smooth_cases = {nm: c for nm, c in _cases_of(cases, "all") if kind(c.scene) == "smooth"}
@@ -339,7 +337,7 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
         if cid == "ix":
             # the paper's own curves (figures 14-16) decide; frictionless states continued to mu = mu_w = 0.002
             # are an extrapolation, shown but not counted
-            ex = [(_label(n, s), s) for n, _, s in _flowing_states(cases, "all") if BUILTIN[n].mu == 0]
+            ex = [(_label(n, s), s) for n, _, s in fl if BUILTIN[n].mu == 0]
             e_ok, e_bad, _ = trend_check(ex, param, checks, "fixed_holdup")
             extra["extrapolated"] = (f"on frictionless states continued to mu = mu_w = 0.002 (an extrapolation, not "
                                      f"counted): {e_ok} signs agree, {e_bad} disagree")

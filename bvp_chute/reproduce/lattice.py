@@ -279,9 +279,6 @@ def run_lattice(cache_dir=None, executor=None, progress=None, fixed=None, number
                     cases = {}
                     for name in names:
                         cases[name] = _case(name, results[keyof[name][i]])
-                    for f in NUMBERS[number][0]:        # figure 16 draws figure 15's flows
-                        for nm in SPECS[f].scenes:
-                            cases.setdefault(nm, cases.get(nm))
                     r = _row_of(number, cases)
                     pruned = all(results[keyof[name][i]]["pruned"] for name in names)
                     memo[sig] = dict(paper=r["paper"], ours=r["ours"], verdict=r["verdict"], why=r["why"],
@@ -529,7 +526,7 @@ def main(outdir, cache_dir=None, executor=None, progress=None, reduced: bool = F
           "computed, among the alternatives the printed text allows.", "", *summary["summary"], "",
           "![lattice](lattice.png)", "", "Every row: `lattice.csv`."]
     files.append(runlog.write_text(res_dir / "lattice.md", "\n".join(md) + "\n"))
-    return {"files": files, **res}
+    return {"files": files, "summary": summary["summary"], **res}
 
 
 REPORT_HEADER = "## What the paper computed (a hypothesis)"
