@@ -51,6 +51,7 @@ from .io.scenefile import load, to_toml
 from .model import CONTINUABLE, READINGS
 from .model import scenes
 from .solve import FORMULATIONS, GUESS_NAMES, SolverOptions, solve
+from .solve.admissibility import CLASSES as ADMISSIBILITY_CLASSES
 from .solve.options import ACCURACIES
 from .studies.parallel import executor_for, imap
 from .studies.sweep import SWEEPABLE, scene_at
@@ -375,7 +376,7 @@ def _solve_all(sf, opt, out, jobs=1) -> int:
     with executor_for(jobs) as ex:
         sols = find_all(sf.scene, opt, executor=ex)
     flows = [s for s in sols if s.success]
-    others = ", ".join(f"{sum(s.verdict == v for s in sols)} {v}" for v in ("plug", "nonphysical")
+    others = ", ".join(f"{sum(s.verdict == v for s in sols)} {v}" for v in ADMISSIBILITY_CLASSES[1:]
                        if any(s.verdict == v for s in sols))
     _say(f"{sf.scene.name}: {len(flows)} distinct flowing steady state(s) found"
           + (f" (and {others} converged state(s), not flows)" if others else ""))
@@ -562,9 +563,9 @@ def _cmd_branch(args) -> int:
              plot_branch(br, out / "branch.png", title=sf.scene.name, y=args.y, reading=label)]
     _Run.result = {"param": args.param, "points": len(br.points), "stop_reason": br.stop_reason, "folds": br.folds,
                    "classes": {v: sum(p.solution.verdict == v for p in br.points)
-                               for v in ("flowing", "plug", "nonphysical")}}
+                               for v in ADMISSIBILITY_CLASSES}}
     counts = ", ".join(f"{sum(p.solution.verdict == v for p in br.points)} {v}"
-                       for v in ("flowing", "plug", "nonphysical"))
+                       for v in ADMISSIBILITY_CLASSES)
     _say(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
           f"({start.state.regime} {start.verdict} start; {counts}), {br.wall_time_s:.1f} s; "
           f"stopped: {br.stop_reason}")
@@ -918,7 +919,8 @@ def _reproduce_lattice(args) -> int:
         if nums:
             _checked(lattice.run_lattice_check, nums)
         res = lattice.main(out, cache_dir=args.cache, executor=ex, progress=lambda m: prog.step(m),
-                           reduced=args.reduced, numbers=nums, command=" ".join(["chute", *_Run.argv]))
+                           reduced=args.reduced, numbers=nums, command=" ".join(["chute", *_Run.argv]),
+                           total=prog.set_total)
     prog.close()
     print(res["summary"][0])
     print(f"wrote {', '.join(str(f) for f in res['files'])}")

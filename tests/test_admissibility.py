@@ -1,4 +1,4 @@
-"""Is a converged state a flow?  The classes flowing / plug / nonphysical, and what they change.
+"""Is a converged state a flow?  The classes flowing / near_packed / plug / nonphysical, and what they change.
 
 The classifier is tested twice: on analytic stand-in profiles (so each criterion is seen to
 fire, and not to fire, by construction) and on solved states of the paper's scenes.
@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from bvp_chute import ModelOptions, SolverOptions, solve
-from bvp_chute.solve.admissibility import (JAM_GAP, OUTSIDE_TOL, PLUG_HOLDUP_SHARE, PLUG_VELOCITY_SHARE, classify,
-                                     jamming_fraction)
+from bvp_chute.solve.admissibility import (JAM_GAP, NEAR_PACKED_GAPS, NEAR_PACKED_SHARE, OUTSIDE_TOL,
+                                          PLUG_HOLDUP_SHARE, PLUG_VELOCITY_SHARE, classify, jamming_fraction)
+from bvp_chute.solve.census import census
 from bvp_chute.cli import main
 from bvp_chute.model import NU_M
 from bvp_chute.solve.problem import Problem
@@ -82,7 +83,7 @@ def test_material_above_the_domain_is_nonphysical(P9):
     assert ok.verdict == "flowing"
 
 
-@pytest.mark.parametrize("du_share,expect", [(0.2 * PLUG_VELOCITY_SHARE, "plug"), (3 * PLUG_VELOCITY_SHARE, "flowing")])
+@pytest.mark.parametrize("du_share,expect", [(0.2 * PLUG_VELOCITY_SHARE, "plug"), (3 * PLUG_VELOCITY_SHARE, "near_packed")])
 def test_a_jammed_block_is_a_plug_only_if_it_barely_shears(P9, du_share, expect):
     """nu within 1e-7 of nu_m for x in [3, 25] (most of the holdup: N falls as e^-x); the block
     carries ``du_share`` of the velocity increase."""
@@ -94,9 +95,28 @@ def test_a_jammed_block_is_a_plug_only_if_it_barely_shears(P9, du_share, expect)
     a = classify(_Stub(P9, phi=phi, u=u))
     assert a.jammed_velocity_share == pytest.approx(du_share, rel=0.02)
     assert a.min_packing_gap == pytest.approx(gap_in, rel=1e-6)
-    assert a.verdict == expect
+    assert a.verdict == expect           # a sheared block that close to nu_m is near-packed, not a flow
     if expect == "plug":
         assert "jammed region" in a.reasons[0]
+    else:
+        assert "near-packed" in a.reasons[0] and a.near_packed_shares[NEAR_PACKED_GAPS[-1]] > NEAR_PACKED_SHARE
+
+
+@pytest.mark.parametrize("gap,share,expect", [(5e-3, 0.8, "near_packed"), (5e-3, 0.2, "flowing"),
+                                              (2e-2, 0.8, "flowing")])
+def test_a_sheared_column_near_packing_is_near_packed_by_the_share_of_its_holdup(P9, gap, share, expect):
+    """A column at packing gap ``gap`` holding ``share`` of the holdup, sheared uniformly (far from a
+    plug); the rest at gap 0.3.  The shares within 1 %, 0.1 % and 0.01 % of nu_m are what was built."""
+    nu_in = NU_M * (1 - gap)
+    x_in = share * P9.holdup / nu_in          # the first x_in of the layout (deta = 1 there): int nu = share m
+    phi = lambda s: np.where(s < x_in, _phi_of_gap(gap), _phi_of_gap(0.3))   # noqa: E731
+    a = classify(_Stub(P9, phi=phi, u=lambda s: 1.0 + s, n=2001))
+    sh = a.near_packed_shares
+    inside = share if gap < NEAR_PACKED_GAPS[0] else 0.0
+    assert sh[NEAR_PACKED_GAPS[0]] == pytest.approx(inside, abs=2e-3)
+    assert sh[NEAR_PACKED_GAPS[1]] == 0.0 and sh[NEAR_PACKED_GAPS[2]] == 0.0
+    assert a.verdict == expect
+    assert a.numbers()["near_packed_shares"]["0.01"] == sh[NEAR_PACKED_GAPS[0]]
 
 
 def test_jamming_fraction_of_frictional_spheres():
@@ -207,3 +227,42 @@ def test_no_preset_reports_a_success_with_negative_slip(reading, alpha, tmp_path
     for sub in (tmp_path / "a").glob("state_*"):
         d = _summary(sub)
         assert not d["success"] or d["slip_velocity"] > 0
+
+
+def test_figure_3_walls_at_holdup_8_are_a_near_packed_column_not_a_flow(tmp_path, capsys):
+    """The case that decided the near-packed rule: figure 3's walls (s_hat 0.4) at holdup 8 under
+    linear/sigma/sigma0_over_d.  Of its two steady states one is a plug; the other shears
+    throughout (no plug) but holds 75 % of its holdup within 1 % of nu_m and 56 % within 0.1 %.
+    Census and collocation class it near_packed, the shares recomputed from the collocation nodes
+    agree, and ``chute census`` does not call it a flow (exit 1)."""
+    sc = BUILTIN["fig3_s0.4"].with_(height=None, holdup=8.0, model=OLD)
+    c = census(sc)
+    assert sorted(s.verdict for s in c.states) == ["near_packed", "plug"]
+    st = next(s for s in c.states if s.verdict == "near_packed")
+    sh = st.near_packed_shares
+    assert sh[1e-2] == pytest.approx(0.748, abs=0.005) and sh[1e-3] == pytest.approx(0.559, abs=0.005)
+    assert sh[1e-2] >= NEAR_PACKED_SHARE > sh[1e-2] / 3          # not a borderline case
+    sol = st.solution
+    assert sol.status == "converged" and not sol.success and sol.verdict == "near_packed"
+    a = sol.admissibility
+    assert a.jammed_velocity_share >= PLUG_VELOCITY_SHARE or a.jammed_holdup_share < PLUG_HOLDUP_SHARE
+    for g in NEAR_PACKED_GAPS:
+        assert a.near_packed_shares[g] == pytest.approx(sh[g], abs=0.01)
+    # the 1 % share from the node arrays (trapezoid), independently of both classifiers
+    near = (1 - sol.nu / NU_M) < NEAR_PACKED_GAPS[0]
+    both = near[1:] & near[:-1]
+    dm = 0.5 * (sol.nu[1:] + sol.nu[:-1]) * np.diff(sol.eta)
+    assert dm[both].sum() / sol.holdup == pytest.approx(sh[1e-2], abs=0.02)
+    d = sol.summary()
+    assert d["admissibility"] == "near_packed" and set(d["admissibility_numbers"]["near_packed_shares"]) == \
+        {"0.01", "0.001", "0.0001"}
+    # the command line: no flowing state at this holdup, so exit 1; the shares in every state
+    from bvp_chute.io.scenefile import to_toml
+    f = tmp_path / "fig3_walls.toml"
+    f.write_text(to_toml(sc))
+    rc = main(["census", str(f), "--out", str(tmp_path / "c"), "--json"])
+    res = json.loads(capsys.readouterr().out)["result"]
+    assert rc == 1 and res["n_flowing"] == 0
+    classes = {s["class"]: s for s in res["states"]}
+    assert set(classes) == {"near_packed", "plug"}
+    assert classes["near_packed"]["near_packed_shares"]["0.01"] == pytest.approx(sh[1e-2], rel=1e-12)

@@ -167,15 +167,21 @@ def test_every_reference_state_is_found_by_the_census(key):
 
 
 def test_census_and_collocation_agree_and_classes_match():
+    """Figure 10 under derived: a dilute flowing state and a dense one with 36 % of its holdup within
+    1 % of nu_m (near_packed); both classifiers agree on both, and so do the numbers."""
     c = census(_scene("fig10", "derived"))
     assert len(c.states) == 2
+    assert sorted(st.verdict for st in c.states) == ["flowing", "near_packed"]
     for st in c.states:
         assert st.flag == "" and st.agreement <= AGREE_RTOL
-        assert st.solution.verdict == st.verdict == "flowing"
+        assert st.solution.verdict == st.verdict
+        num = st.solution.state if st.solution.state is not None else st.solution.candidate
         for nu_s in (1e-2, 1e-3, 1e-4):              # every surface nu, not only the headline one
-            assert st.solution.state.height[nu_s] == pytest.approx(st.height[nu_s], rel=1e-8), nu_s
-            assert st.solution.state.mean_nu[nu_s] == pytest.approx(st.mean_nu[nu_s], rel=1e-8), nu_s
-        assert st.solution.state.flow_rate == pytest.approx(st.flow_rate, rel=1e-8)
+            assert num.height[nu_s] == pytest.approx(st.height[nu_s], rel=1e-8), nu_s
+            assert num.mean_nu[nu_s] == pytest.approx(st.mean_nu[nu_s], rel=1e-8), nu_s
+        assert num.flow_rate == pytest.approx(st.flow_rate, rel=1e-8)
+        for g, v in st.near_packed_shares.items():
+            assert st.solution.admissibility.near_packed_shares[g] == pytest.approx(v, abs=0.01), g
 
 
 def test_the_states_a_multistart_search_found_at_figure_11():

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from bvp_chute.cli import main
+from bvp_chute.solve.census import CLASSES
 
 
 def _json(capsys):
@@ -29,7 +30,8 @@ def test_census_at_the_scene_holdup_writes_its_three_files(tmp_path, capsys):
         assert (out / f).is_file(), f
     rows = list(csv.DictReader((out / "states.csv").open()))
     assert rows and {r["reading"] for r in rows} == {"derived"}
-    assert {r["class"] for r in rows} <= {"flowing", "plug", "nonphysical", "static"}
+    assert {r["class"] for r in rows} <= set(CLASSES)
+    assert all(0 <= float(r["near_packed_share"]) <= 1 for r in rows)
     assert json.loads((out / "summary.json").read_text())["n_states"] == 1
 
 

@@ -16,12 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from bvp_chute.solve.census import CLASSES as CENSUS_CLASSES
+
 ROOT = Path(__file__).resolve().parents[1]
 DEM = ROOT / "validation" / "dem"
 DATA = DEM / "data"
 FIGURES = DEM / "figures"
 READINGS = ("derived", "printed_wall", "paper_fit")
-STATE_CLASSES = ("flowing", "plug", "nonphysical", "static")
+STATE_CLASSES = CENSUS_CLASSES
 #: the re-solved state agrees with its committed row to this (relative)
 RESOLVE_RTOL = 1e-6
 

@@ -83,8 +83,11 @@ def test_a_rerun_from_the_cache_gives_identical_rows_without_solving(tmp_path, m
     def boom(*a, **k):
         raise AssertionError("solved again")
     monkeypatch.setattr(L, "find_states", boom)
-    again = L.run_lattice(tmp_path, fixed=fixed, numbers=("meannu_fig9",))
+    counted, stepped = [], []
+    again = L.run_lattice(tmp_path, fixed=fixed, numbers=("meannu_fig9",), total=counted.append,
+                          progress=stepped.append)
     assert again["rows"] == first["rows"]
+    assert counted == [2] and len(stepped) == 2          # the progress knows its total (was "k/0")
     # figure 9 under derived: the stated mean nu row as the report computes it
     row = next(r for r in first["rows"] if r["wall_energy_sign"] == "derived")
     assert row["number"] == "meannu_fig9" and row["verdict"] in ("agrees", "disagrees", "not testable")
@@ -115,15 +118,19 @@ def test_lattice_options_are_checked(capsys):
     assert main(["reproduce", "fig9", "--reduced", "--out", "nowhere"]) == 2
 
 
-@pytest.mark.xfail(strict=True, reason="known flaw of the energy bound's m_min case, found by the lattice's check: "
-                   "q_w/w changes sign between two nu samples, so m_min is 0, not 3.71; the lattice does not prune "
-                   "by it (PRUNING_CASES); fixing it in solve/energy.py invalidates every cached case")
 def test_the_minimum_holdup_case_excludes_no_state_the_census_finds():
+    """The flaw the lattice's own check found (a strict xfail until it was mended): q_w/w changes sign
+    between two nu samples, so the smallest positive sample (m_min 3.713) bounded nothing.  The bound
+    now calls that case wall_mixed and excludes no holdup.  The bound's argument holds for every
+    steady state, not only for flows: the state found (slip 1.87) is a near-packed column since that
+    class exists (100 % of its holdup within 1 % of nu_m), and it is still a state the bound must not
+    exclude."""
     combo = {**L.preset_combo("derived"), "b_reading": "linear", "g2_prefactor": "sigma0_over_sigma",
              "f0_collision": "mu", "f3_bracket": "nu_chi"}
     sc = L.scene_of("fig5", {}).with_(model=L.model_of(combo))
     b = existence_bound(Problem.from_scene(sc))
     c = census(sc, holdup=sc.holdup, options=CensusOptions(polish=False))
-    flowing = [s for s in c.states if s.verdict == "flowing"]
-    assert flowing                                   # a flowing state, holdup 3.282, slip 1.87
+    found = [s for s in c.states if s.verdict in ("flowing", "near_packed")]
+    assert found and found[0].slip_velocity == pytest.approx(1.868, rel=1e-3)   # holdup 3.282
     assert not b.excludes(sc.holdup), f"the bound excludes holdup {sc.holdup} (m_min {b.min_holdup:.4g})"
+    assert b.case == "wall_mixed" and b.wall_supply_range[0] < 0 < b.wall_supply_range[1]

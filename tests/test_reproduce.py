@@ -172,17 +172,19 @@ def test_targets_and_sets():
 
 
 # -- quick per-figure runs -------------------------------------------------------------------
-@pytest.mark.parametrize("fig, expected", [(10, [10.11, 57.43])])
+@pytest.mark.parametrize("fig, expected", [(10, {"near_packed": 10.11, "flowing": 57.43})])
 def test_quick_figure(fig, expected, tmp_path):
-    """States only, one preset: the flowing states' H(1e-2) to 1 %, a picture and the data."""
+    """States only, one preset: every state's class and H(1e-2) to 1 % (figure 10's dense state is
+    near-packed under derived, its dilute one flows), a picture and the data."""
     res = run_group((fig,), tmp_path, "derived", cache_dir=tmp_path / "cache", extras=False)
     case = res["cases"]["derived"][f"fig{fig}"]
-    Hs = sorted(s.H["0.01"] for s in case.flowing)
-    assert np.allclose(Hs, expected, rtol=1e-2)
+    got = {s.verdict: s.H["0.01"] for s in case.states}
+    assert set(got) == set(expected) and len(case.states) == len(expected)
+    assert all(got[k] == pytest.approx(v, rel=1e-2) for k, v in expected.items())
     png = tmp_path / "reproduce" / "figures" / f"fig{fig:02d}.png"
     assert png.stat().st_size > 10_000
     rows = list(csv.DictReader((tmp_path / "reproduce" / "data" / f"fig{fig:02d}.csv").open()))
-    assert {r["class"] for r in rows} == {"flowing"} and len({r["state"] for r in rows}) == len(expected)
+    assert {r["class"] for r in rows} == set(expected) and len({r["state"] for r in rows}) == len(expected)
     assert "a flowing state for every curve" in res["sections"][fig]
 
 

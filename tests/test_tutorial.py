@@ -55,12 +55,14 @@ def test_blocks_present():
 
 def test_fig10_reproduces_under_printed_not_derived(run):
     fig10 = run["ns"]["fig10"]
-    dense = {r: [s for s in sols if s.success and s.state.regime == "dense"] for r, sols in fig10.items()}
+    dense = {r: [s for s in sols if s.status == "converged" and s.state.regime == "dense"]
+             for r, sols in fig10.items()}
     for reading in ("printed_wall", "paper_fit"):
-        assert len(dense[reading]) == 1
+        assert len(dense[reading]) == 1 and dense[reading][0].success
         st = dense[reading][0].state
         assert abs(st.height[1e-2] / 14.0 - 1) < 0.05
         assert abs(st.mean_nu[1e-2] / 0.444 - 1) < 0.05
+    assert len(dense["derived"]) == 1 and dense["derived"][0].verdict == "near_packed"
     st = dense["derived"][0].state
     assert abs(st.height[1e-2] / 14.0 - 1) > 0.2
     assert st.mean_nu[1e-2] > 0.444 * 1.2

@@ -9,6 +9,7 @@ disagreement, proved.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -162,3 +163,25 @@ def test_i_needs_a_flow_at_every_scanned_inclination():
     assert r["verdict"] == "mixed" and (r["n_ok"], r["n_bad"]) == (1, 1)    # one flow at 20 deg is not "arbitrary"
     rows[1]["flows"] = every
     assert _row(C.conclusions(_all_cases(), "derived", existence_rows=rows), "i")["verdict"] == "supported"
+
+
+def test_a_near_packed_state_neither_supports_nor_contradicts():
+    """A near-packed column is not a flow: as evidence it counts for nothing.  (iii) with ten agreeing
+    cases stays supported when one case's state, with no slip at all, is near_packed; were it a flow
+    it would make (iii) mixed.  And a figure whose only states are near-packed has no flowing state:
+    the statement about its flow is a proved disagreement, naming the class."""
+    cases = _all_cases()
+    bad = next(iter(cases))
+    packed = dataclasses.replace(_rec(slip=0.0), verdict="near_packed", reasons=["near-packed: ..."],
+                                 near_packed={"0.01": 0.75, "0.001": 0.56, "0.0001": 0.36})
+    cases[bad] = _case(bad, [packed])
+    r = _row(C.conclusions(cases, "derived"), "iii")
+    assert r["verdict"] == "supported" and r["n_bad"] == 0
+    cases[bad] = _case(bad, [dataclasses.replace(packed, verdict="flowing", reasons=[])])
+    assert _row(C.conclusions(cases, "derived"), "iii")["verdict"] == "mixed"
+    # figure 10 with only a near-packed state: its stated mean nu is disproved, and the reason says why
+    cases = _all_cases()
+    cases["fig10"] = _case("fig10", [dataclasses.replace(_rec(H=14.0), verdict="near_packed")])
+    row = next(x for x in S.mean_nu_rows(cases, {10}) if x["figure"] == 10)
+    assert row["verdict"] == S.PROVED
+    assert "near_packed" in C.proved_absent(cases, [10])

@@ -42,7 +42,7 @@ F0 = ("nu", "mu")
 SHEAR = ("eq38", "eq54")
 SIGN = ("derived", "printed")
 SHORT = {"no_flow_dissipative": "excluded (dissipative)", "no_flow_productive": "excluded (productive)",
-         "min_holdup": "m_min", "wall_sink": "wall sink", "none": "-", "not_applied": "n/a"}
+         "min_holdup": "m_min", "wall_sink": "wall sink", "wall_mixed": "wall mixed", "none": "-", "not_applied": "n/a"}
 
 
 def _model(reading, f0="nu", shear="eq38", sign="derived"):

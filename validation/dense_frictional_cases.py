@@ -39,7 +39,8 @@ def analyse(name, model):
     for g in ("dense", "intermediate", "dilute", "dense_cold", "dilute_hot"):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            s = solve(sc, SolverOptions(continuation=False), guess=g)
+            # no wall-clock budget: what each start reaches must not depend on the machine's load
+            s = solve(sc, SolverOptions(continuation=False, attempt_seconds=1e6, time_budget=1e6), guess=g)
         if s.status == "converged":
             st = s.state
             runs.append(f"{g}: converged to a {s.verdict} state, regime {st.regime}, max nu {st.max_nu:.4f}, "

@@ -28,11 +28,11 @@ from pathlib import Path
 
 from bvp_chute import ModelOptions
 from bvp_chute.model import READINGS
-from bvp_chute.solve.census import census
+from bvp_chute.solve.census import CLASSES, census
 from bvp_chute.model.scenes import BUILTIN, FIGURES
 
 PARAMS = ("alpha_deg", "r", "r_w", "mu", "mu_w", "s_hat", "d_hat", "holdup", "height")
-ORDER = ("flowing", "plug", "nonphysical", "static")
+ORDER = CLASSES
 
 
 def distinct_sets():
@@ -82,11 +82,12 @@ def main(argv=None):
              "the height target H(1e-2) = caption H/d (the rest); none means the census's certificate that "
              "no steady state exists there. Each state is listed as class (H(1e-2), mean nu "
              "over [0, H(1e-2)], slip velocity).", "",
-             "| reading | flowing | plug only | nonphysical only | static only | unconfirmed only | none (census) |",
-             "|---|---|---|---|---|---|---|"]
+             "| reading | flowing | near-packed only | plug only | nonphysical only | static only | unconfirmed only | "
+             "none (census) |",
+             "|---|---|---|---|---|---|---|---|"]
     for rd in READINGS:
         counts = {v: sum(by[(tuple(n), rd)][0] == v for _, n in sets) for v in ORDER + ("unconfirmed", "none")}
-        lines.append(f"| `{rd}` | {counts['flowing']} | {counts['plug']} | {counts['nonphysical']} | "
+        lines.append(f"| `{rd}` | {counts['flowing']} | {counts['near_packed']} | {counts['plug']} | {counts['nonphysical']} | "
                      f"{counts['static']} | {counts['unconfirmed']} | {counts['none']} |")
     lines += ["", "| parameter set (scenes) | " + " | ".join(f"`{rd}`" for rd in READINGS) + " |",
               "|---|" + "---|" * len(READINGS)]

@@ -56,8 +56,9 @@ def score(sol, case):
 
 
 def _names(br, bl, gp):
-    names = [n for n, r in READINGS.items()
-             if (r.switches["b_reading"], r.switches["b_length"], r.switches["g2_prefactor"]) == (br, bl, gp)]
+    # this study varies the wall on the derived bulk: a reading with printed bulk forms is not one of its rows
+    names = [n for n, r in READINGS.items() if not r.forms
+             and (r.switches["b_reading"], r.switches["b_length"], r.switches["g2_prefactor"]) == (br, bl, gp)]
     return f" (`{'`, `'.join(names)}`)" if names else ""
 
 

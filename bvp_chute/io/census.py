@@ -18,7 +18,7 @@ from . import runlog
 from .plots import GREY, new_figure as _figure, style_axes as _style
 
 #: how each class is drawn: colour, marker
-CLASS_STYLE = {"flowing": ("C0", "o"), "plug": ("C1", "s"), "nonphysical": ("C3", "x"), "static": (GREY, "v")}
+CLASS_STYLE = {"flowing": ("C0", "o"), "near_packed": ("C2", "P"), "plug": ("C1", "s"), "nonphysical": ("C3", "x"), "static": (GREY, "v")}
 STATE_COLUMNS = CURVE_COLUMNS + ("reading",)
 
 

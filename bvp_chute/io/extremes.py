@@ -14,7 +14,7 @@ from . import runlog
 from ..studies.extremes import OUTCOMES, worst_balance
 
 #: one colour per outcome: converged classes first, then named failures, then defects
-COLOURS = {"flowing": "#2b8cbe", "plug": "#a6bddb", "nonphysical": "#fdd0a2", "not_converged": "#bdbdbd",
+COLOURS = {"flowing": "#2b8cbe", "near_packed": "#7fcdbb", "plug": "#a6bddb", "nonphysical": "#fdd0a2", "not_converged": "#bdbdbd",
            "static_bed": "#969696", "no_state": "#e5d8bd", "continuation_failed": "#d9d9d9",
            "time_budget": "#fc9272",
            "error": "#000000"}

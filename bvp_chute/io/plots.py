@@ -341,7 +341,7 @@ def branch_figure(branch, y: str = "flow_rate", title: str | None = None, name: 
         first = True
         for run in _segments(~flowing, breaks):
             ax.plot(x[run], yv[run], "--", color=GREY, lw=1, marker="x", ms=4,
-                    label="not a flow (plug or nonphysical)" if first else None)
+                    label="not a flow (near-packed, plug or nonphysical)" if first else None)
             first = False
         if start is not None:
             ax.plot([x[start]], [yv[start]], "*", color="k", ms=11, zorder=5,

@@ -24,6 +24,13 @@ class Progress:
             else:
                 self.bar = tqdm(total=total, desc=desc, file=sys.stderr, unit=unit)
 
+    def set_total(self, total: int):
+        """The number of units, once it is known (a bar made with total 0 before the work was counted)."""
+        self.total = int(total)
+        if self.bar is not None:
+            self.bar.total = self.total
+            self.bar.refresh()
+
     def step(self, text: str):
         self.i += 1
         if self.quiet:

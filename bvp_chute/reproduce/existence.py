@@ -8,7 +8,7 @@ d_hat = 1, s_hat = 0, 0.2, 0.4) and each reading:
   5-60 deg): its case and, where only the wall supplies energy, the minimum holdup m_min;
 * the solver: the census (every steady state, polished by collocation) at holdup ``SCAN_HOLDUP``
   = 8 (mean nu 0.5 at the caption's H/d = 16) at every ``SOLVER_ALPHAS`` (5 deg steps): the best
-  class there (flowing > plug > nonphysical > static > nothing; a static column counts when
+  class there (flowing > near_packed > plug > nonphysical > static > nothing; a static column counts when
   collocation converges to the static bed too).
 
 Consistency is checked both ways: a flowing state at an alpha the bound excludes at that
@@ -29,7 +29,7 @@ from ..model import ModelOptions
 from ..model.scenes import BUILTIN
 from ..solve.energy import existence_bound
 from ..solve.problem import Problem
-from ..solve.census import census
+from ..solve.census import CLASSES, census
 from ..studies.parallel import imap
 from .states import OPTIONS, PRESETS, code_hash
 
@@ -37,7 +37,7 @@ WALLS = (0.0, 0.2, 0.4)
 BOUND_ALPHAS = tuple(float(a) for a in range(5, 61))
 SOLVER_ALPHAS = tuple(float(a) for a in range(5, 61, 5))
 SCAN_HOLDUP = 8.0
-ORDER = ("flowing", "plug", "nonphysical", "static")
+ORDER = CLASSES
 
 
 def wall_scene(s_hat: float, alpha: float, reading: str, holdup: float = SCAN_HOLDUP):
@@ -148,7 +148,7 @@ def summary_rows(scan: dict) -> list:
             sv = scan["solver"][rd][sh]
             never = [a for a, c in zip(b["alpha"], b["case"]) if c.startswith("no_flow")]
             flows = [a for a, v in zip(sv["alpha"], sv["verdict"]) if v == "flowing"]
-            others = [f"{a:g} ({v})" for a, v in zip(sv["alpha"], sv["verdict"]) if v in ("plug", "nonphysical", "static")]
+            others = [f"{a:g} ({v})" for a, v in zip(sv["alpha"], sv["verdict"]) if v in ORDER[1:]]
             mins = [m for m in b["min_holdup"] if math.isfinite(m)]
             rows.append(dict(reading=rd, s_hat=sh, window=window(b, scan["holdup"]), never=never, flows=flows,
                              others=others, min_holdup_range=(min(mins), max(mins)) if mins else None))

@@ -8,8 +8,8 @@ like, and where they stand against what the paper states.
   u/(gd)^1/2, nu, w = k^1/2/(gd)^1/2, and N, S, eps, P, K with theirs.
 * One style per state kind in every picture: a single-curve figure colours by kind (dense flowing
   blue, dilute flowing orange); a figure whose curves vary a parameter colours by curve, the same
-  colour in every row; the line style is the class (solid flowing, dashed plug, dotted nonphysical,
-  dash-dot static).  Every legend entry names the curve, the regime and the class, and H(1e-2).
+  colour in every row; the line style is the class (solid flowing, long dash-dot near-packed,
+  dashed plug, dotted nonphysical, dash-dot static).  Every legend entry names the curve, the regime and the class, and H(1e-2).
 * The paper's stated height (and mean nu, where it states one) is a thin black line in every panel.
 * A reading or a curve without a state gets no empty panel: the line under the figure says, for each
   reading, which curves have no state and why (the census's verdict).
@@ -28,7 +28,7 @@ from .cases import curve_label
 from .states import short_verdict
 
 #: line style per class
-CLASS_LS = {"flowing": "-", "plug": "--", "nonphysical": ":", "static": "-."}
+CLASS_LS = {"flowing": "-", "near_packed": (0, (6, 1.5, 1, 1.5)), "plug": "--", "nonphysical": ":", "static": "-."}
 #: colour per regime of a flowing state in a single-curve figure
 KIND_COLOURS = {"dense": "C0", "dilute": "C1"}
 NOT_FLOW = "0.45"
@@ -152,7 +152,7 @@ def plot_existence(scan: dict, path: Path) -> Path:
     FigureCanvasAgg(fig)
     axes = np.atleast_2d(fig.subplots(len(readings), len(walls), squeeze=False, sharex=True))
     colours = {"no_flow_dissipative": "#f4b6b6", "no_flow_productive": "#f2c98a", "wall_sink": "#dfe8f5",
-               "none": "white", "min_holdup": "#e5f3e0"}
+               "none": "white", "min_holdup": "#e5f3e0", "wall_mixed": "#f1f7d8"}
     m_scan = scan["holdup"]
     for i, rd in enumerate(readings):
         for j, wall in enumerate(walls):
@@ -168,7 +168,7 @@ def plot_existence(scan: dict, path: Path) -> Path:
             ax.axhline(m_scan, color="0.3", lw=0.8, ls="--", label=f"scan holdup {m_scan:g}")
             sv = scan["solver"][rd][wall]
             for ak, cls in zip(sv["alpha"], sv["verdict"]):
-                mk = {"flowing": ("o", "C0"), "plug": ("s", "0.5"), "nonphysical": ("^", "0.5"),
+                mk = {"flowing": ("o", "C0"), "near_packed": ("P", "C1"), "plug": ("s", "0.5"), "nonphysical": ("^", "0.5"),
                       "static": ("D", "C5"), "nothing": ("x", "k")}[cls]
                 ax.plot([ak], [m_scan], marker=mk[0], color=mk[1], ms=5, ls="none")
             ax.set_ylim(1e-4, 1e3)
@@ -187,8 +187,10 @@ def plot_existence(scan: dict, path: Path) -> Path:
                Patch(color=colours["min_holdup"], label="flow needs holdup >= m_min"),
                Patch(facecolor="white", edgecolor="0.6", label="no bound (P/eps crosses 1)"),
                Patch(color=colours["wall_sink"], label="needs an absorbing wall state"),
+               Patch(color=colours["wall_mixed"], label="needs a supplying wall state (no holdup bound)"),
                Line2D([], [], color="C2", label="m_min"),
                Line2D([], [], marker="o", color="C0", ls="none", label="census: flowing"),
+               Line2D([], [], marker="P", color="C1", ls="none", label="census: near-packed"),
                Line2D([], [], marker="s", color="0.5", ls="none", label="census: plug"),
                Line2D([], [], marker="^", color="0.5", ls="none", label="census: nonphysical"),
                Line2D([], [], marker="D", color="C5", ls="none", label="census: static column"),

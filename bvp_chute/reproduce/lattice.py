@@ -18,12 +18,13 @@ Two reductions, both exact (neither can change a number, so neither can change t
 * **the energy bound prunes** (:func:`bvp_chute.solve.existence_bound`), in its two cases that
   exclude steady flow at every holdup (``PRUNING_CASES``): the case has no flowing state and is
   not solved (a test solves every pruned combination of one set by the census all the same).  Its
-  third case, the minimum holdup m_min, does not prune: the lattice's own check found a flowing
-  state (census and collocation agreeing to 1e-11) at a holdup the m_min case excludes (figure 5,
-  b_reading = linear, g2_prefactor = sigma0_over_sigma, f0_collision = mu, f3_bracket = nu_chi:
-  holdup 3.282 < m_min 3.713), because the wall's supply q_w/w changes sign between two of the
-  bound's nu samples, so it takes every small positive value and m_min is 0 (a flaw of the bound,
-  tests/test_lattice.py).
+  third case, the minimum holdup m_min, does not prune (it depends on the holdup, and its
+  sampling of q_w/w and F2/nu is refined but not exact).  The lattice's own check found a
+  flowing state (census and collocation agreeing to 1e-11) at a holdup the m_min case then
+  excluded (figure 5, b_reading = linear, g2_prefactor = sigma0_over_sigma, f0_collision = mu,
+  f3_bracket = nu_chi: holdup 3.282 < m_min 3.713): the wall's supply q_w/w changes sign
+  between two of the bound's nu samples, so it takes every small positive value.  The bound
+  now calls that case ``wall_mixed`` and excludes no holdup there (tests/test_lattice.py).
 
 Axes with nothing to test are said so (``UNTESTABLE_AXES``).  The ranking counts, for every
 point of the lattice (switches x ambiguities), how many stated numbers agree; a stated number
@@ -245,8 +246,10 @@ def run_lattice_check(numbers):
         raise ValueError(f"numbers = {','.join(bad)!r} is not valid; allowed: {', '.join(NUMBERS)}")
 
 
-def run_lattice(cache_dir=None, executor=None, progress=None, fixed=None, numbers=None) -> dict:
+def run_lattice(cache_dir=None, executor=None, progress=None, fixed=None, numbers=None, total=None) -> dict:
     """Every stated number under every combination and ambiguity choice.
+
+    ``progress(text)`` is called after each model, ``total(n)`` once with the number of models.
 
     Returns {"rows": [...], "solved": n, "pruned": n, "tasks": n, "combos": [...]}: one row per
     (combination, ambiguity choice, stated number) with the stated row's verdict and numbers.
@@ -261,6 +264,8 @@ def run_lattice(cache_dir=None, executor=None, progress=None, fixed=None, number
             if key not in seen:           # figure 16's scenes are figure 15's: one solve for both
                 seen.add(key)
                 tasks.append((Task(name, ak, tuple(combos[idx[0]].items())), cache_dir))
+    if total is not None:
+        total(len(tasks))
     results = {}
     for (t, _), res in zip(tasks, imap(solve_task, tasks, executor)):
         results[res["key"]] = res
@@ -503,14 +508,14 @@ def summary_markdown(res: dict) -> list:
 
 
 def main(outdir, cache_dir=None, executor=None, progress=None, reduced: bool = False, numbers=None,
-         command: str = "chute reproduce lattice --out validation/results") -> dict:
+         command: str = "chute reproduce lattice --out validation/results", total=None) -> dict:
     """Run the lattice into ``outdir`` (``validation/results`` for the committed one): lattice.csv,
     lattice.json (the ranking), lattice.png, lattice.md; ``reduced`` holds the switches of ``REDUCED``.
     The solved models are cached in ``outdir/.lattice-cache`` unless ``cache_dir`` is given."""
     outdir = Path(outdir)
     cache = Path(cache_dir) if cache_dir is not None else outdir / ".lattice-cache"
     res = run_lattice(cache, executor, progress, fixed={k: v for k, (v, _) in REDUCED.items()} if reduced else None,
-                      numbers=numbers)
+                      numbers=numbers, total=total)
     res_dir = outdir
     files = [write_csv(res, res_dir / "lattice.csv"), plot(res, res_dir / "lattice.png")]
     ranked = best_per_combo(res["rows"], res["combos"])

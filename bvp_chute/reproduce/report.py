@@ -22,7 +22,9 @@ import numpy as np
 import scipy
 
 from ..io import runlog
+from ..solve.admissibility import NEAR_PACKED_GAPS, NEAR_PACKED_SHARE
 from ..solve.attempt import FROZEN_W
+from ..solve.census import CLASSES
 from ..solve.energy import BOUND_ASSUMPTIONS, BOUND_CASES
 from ..studies.parallel import executor_for
 from .cases import GROUPS, SPECS, case_of, parse_target
@@ -196,6 +198,15 @@ def _errata_cell(s) -> str:
     return cell
 
 
+def _packed_cell(s) -> str:
+    """The share of the holdup within 1 % of nu_m (and 0.1 %, when any)."""
+    sh = s.near_packed or {}
+    a, b = sh.get("0.01"), sh.get("0.001")
+    if a is None:
+        return "-"
+    return f"{a:.0%}" + (f" ({b:.0%} within 0.1 %)" if b else "")
+
+
 def _closure_cell(s) -> str:
     if s.closure_sensitive is None:
         return "-"
@@ -203,34 +214,37 @@ def _closure_cell(s) -> str:
 
 
 def summary_table(cases: dict, stated_figs) -> list:
-    lines = ["| figure | case (same set) | reading | state | class | H(1e-2) | mean nu | slip | verdict | "
-             "erratum choices move H or slip by | closure |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| figure | case (same set) | reading | state | class | H(1e-2) | mean nu | within 1 % of nu_m | slip | "
+             "verdict | erratum choices move H or slip by | closure |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for rd, by in cases.items():
         for case, figs in _distinct(by):
             fig = ", ".join(map(str, figs))
             name = case.scene + (f" (= {', '.join(case.same_as)})" if case.same_as else "")
             if not case.states:
                 verdict = short_verdict(case.note)
-                lines.append(f"| {fig} | {name} | `{rd}` | - | none | - | - | - | {verdict} (census); energy bound: "
+                lines.append(f"| {fig} | {name} | `{rd}` | - | none | - | - | - | - | {verdict} (census); energy bound: "
                              f"{case.bound['statement']} | - | - |")
                 continue
             for i, s in enumerate(case.states):
                 lines.append(f"| {fig} | {name} | `{rd}` | {i + 1} | {s.verdict} | {_f(s.H['0.01'], '.4g')} | "
-                             f"{_f(s.mean_nu['0.01'])} | {_f(s.slip, '.4g')} | {_state_verdict(case, s, stated_figs)}"
+                             f"{_f(s.mean_nu['0.01'])} | {_packed_cell(s)} | {_f(s.slip, '.4g')} | "
+                             f"{_state_verdict(case, s, stated_figs)}"
                              f" | {_errata_cell(s)} | {_closure_cell(s)} |")
     return lines
 
 
 def counts_table(cases: dict) -> list:
-    lines = ["| reading | distinct sets | a flowing state | a plug only | a nonphysical state only | a static column only |"
-             " no steady state (census) | flowing states (all sets) | closure-sensitive of those |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| reading | distinct sets | a flowing state | a near-packed column only | a plug only | "
+             "a nonphysical state only | a static column only | no steady state (census) | flowing states (all sets) | "
+             "closure-sensitive of those |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for rd, by in cases.items():
         d = _distinct(by)
-        c = {v: sum(case.verdict == v for case, _ in d) for v in ("flowing", "plug", "nonphysical", "static", "nothing")}
+        c = {v: sum(case.verdict == v for case, _ in d) for v in (*CLASSES, "nothing")}
         fl = [s for case, _ in d for s in case.flowing]
         sens = sum(bool(s.closure_sensitive) for s in fl)
-        lines.append(f"| `{rd}` | {len(d)} | {c['flowing']} | {c['plug']} | {c['nonphysical']} | {c['static']} | "
+        lines.append(f"| `{rd}` | {len(d)} | {c['flowing']} | {c['near_packed']} | {c['plug']} | {c['nonphysical']} | "
+                     f"{c['static']} | "
                      f"{c['nothing']} | {len(fl)} | {sens} |")
     return lines
 
@@ -303,7 +317,8 @@ def existence_section(scan: dict, png: str) -> list:
     lines += ["", "Where only the wall supplies energy (P/eps < 1 at every nu) K > 0 and w falls monotonically, "
               "so the bulk dissipation is at most w_w max(F2/nu) N0^2/(2 cos alpha) while the wall supplies "
               "N0 q_w: a wall state needs 0 < q_w/w <= max(F2/nu) m/2, hence "
-              "m >= m_min = 2 min_{q_w > 0}(q_w/w)/max(F2/nu). It rests on:", ""]
+              "m >= m_min = 2 min(q_w/w)/max(F2/nu) when q_w > 0 at every wall state (where q_w changes sign, "
+              "q_w/w takes every small positive value and no holdup is excluded). It rests on:", ""]
     lines += [f"- {a}" for a in BOUND_ASSUMPTIONS]
     lines += ["", f"![existence window]({png})", "",
               "| reading | s_hat | bound: alpha window at holdup 8 | no flow at any holdup | m_min range | "
@@ -442,8 +457,11 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
              "printed, bulk and wall, (17) read by one solidus rule), `printed_wall` (the wall terms as printed on the "
              "derived bulk; called `printed` in reports before the lattice study) and `paper_fit` (a calibration to "
              "figure 10's stated pair); see `bvp_chute.model.READINGS` and `docs/derivation.md` §7.",
-             "- Every converged state is classified `flowing`, `plug` or `nonphysical` "
-             "(`bvp_chute.solve.admissibility`); only flowing states are flows. A `static` state is a frozen "
+             "- Every converged state is classified `flowing`, `near_packed`, `plug` or `nonphysical` "
+             "(`bvp_chute.solve.admissibility`); only flowing states are flows. A `near_packed` state has at least "
+             f"{NEAR_PACKED_SHARE:.0%} of its holdup within {NEAR_PACKED_GAPS[0]:.0%} of nu_m (a column of enduring "
+             "contacts, not the collisional flow the paper draws): it is reported and drawn, never counted as a flow, "
+             "and supports or contradicts no conclusion. A `static` state is a frozen "
              f"column (w below {FROZEN_W:g} at the mass median or at the surface) that the census found and collocation "
              "converges to as a static bed too; it has the census's numbers and is not drawn. The states are the census's "
              "(`bvp_chute.solve.census`: every zero of the wall residual, found by shooting from the free surface, "

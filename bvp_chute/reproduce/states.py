@@ -48,13 +48,13 @@ from ..solve import SolverOptions, solve, solve_for_height
 from ..solve.continuation import warm_solve
 from ..solve.energy import existence_bound
 from ..solve.problem import Problem
-from ..solve.census import census
+from ..solve.census import CLASSES, census
 from ..studies.multiplicity import find_all
 from .metrics import shape_metrics
 
 PRESETS = ("derived", "printed", "printed_wall", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
-CACHE_VERSION = 8
+CACHE_VERSION = 9
 #: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
 #: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
 OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)
@@ -88,7 +88,7 @@ class StateRecord:
 
     Attributes
     ----------
-    verdict : {"flowing", "plug", "nonphysical", "static"}
+    verdict : {"flowing", "near_packed", "plug", "nonphysical", "static"}
         "static": a frozen column the census found and collocation converges to as a static bed
         too (:func:`static_record`); it has the census's scalars, no shape numbers and no profile.
     reasons : list of str
@@ -105,6 +105,9 @@ class StateRecord:
         ``PROFILE_FIELDS`` on [0, H(1e-4)] (241 points to H(1e-2), 60 above).
     spread, closures, errata, trends : dict
         Filled for flowing states (module docstring); empty otherwise.
+    near_packed : dict
+        The share of the holdup within 1 %, 0.1 % and 0.01 % of nu_m, keyed "0.01", "0.001",
+        "0.0001" (:data:`bvp_chute.solve.admissibility.NEAR_PACKED_GAPS`).
     """
 
     verdict: str
@@ -125,6 +128,7 @@ class StateRecord:
     closures: dict = field(default_factory=dict, repr=False)
     errata: dict = field(default_factory=dict, repr=False)
     trends: dict = field(default_factory=dict, repr=False)
+    near_packed: dict = field(default_factory=dict)
 
     @property
     def flowing(self) -> bool:
@@ -173,8 +177,9 @@ class CaseResult:
 
     @property
     def verdict(self) -> str:
-        """"flowing" if any state flows, else "plug"/"nonphysical"/"static" if there is one, else "nothing"."""
-        for v in ("flowing", "plug", "nonphysical", "static"):
+        """"flowing" if any state flows, else the first class of CLASSES (near_packed, plug, nonphysical,
+        static) that a state has, else "nothing"."""
+        for v in CLASSES:
             if any(s.verdict == v for s in self.states):
                 return v
         return "nothing"
@@ -226,7 +231,9 @@ def record(sol) -> StateRecord:
                        mean_nu={_nu_key(k): _f(v) for k, v in st.mean_nu.items()},
                        slip=_f(st.slip_velocity), surface_velocity=_f(st.surface_velocity),
                        flow_rate=_f(st.flow_rate), wall_nu=_f(st.wall_nu), wall_w=_f(st.wall_w),
-                       max_nu=_f(st.max_nu), guess=sol.guess, metrics=shape_metrics(sol), profile=_profile(sol))
+                       max_nu=_f(st.max_nu), guess=sol.guess, metrics=shape_metrics(sol), profile=_profile(sol),
+                       near_packed={} if adm is None or not adm.near_packed_shares else
+                       {_nu_key(k): _f(v) for k, v in adm.near_packed_shares.items()})
 
 
 def static_record(st) -> StateRecord:
@@ -237,7 +244,8 @@ def static_record(st) -> StateRecord:
                        mean_nu={_nu_key(k): _f(v) for k, v in st.mean_nu.items()},
                        slip=_f(st.slip_velocity), surface_velocity=_f(st.surface_velocity),
                        flow_rate=_f(st.flow_rate), wall_nu=_f(st.wall_nu), wall_w=_f(st.wall_w),
-                       max_nu=_f(st.max_nu), guess=f"census w_top={st.w_top:.10g}", metrics={}, profile={})
+                       max_nu=_f(st.max_nu), guess=f"census w_top={st.w_top:.10g}", metrics={}, profile={},
+                       near_packed={_nu_key(k): _f(v) for k, v in st.near_packed_shares.items()})
 
 
 def _at_holdup(scene: Scene, holdup: float) -> Scene:

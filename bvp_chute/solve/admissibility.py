@@ -1,7 +1,8 @@
-"""Is a converged steady state a flow?  The physical classes ``flowing``, ``plug``, ``nonphysical``.
+"""Is a converged steady state a flow?  The classes ``flowing``, ``near_packed``, ``plug``, ``nonphysical``.
 
 A converged solution of the boundary-value problem is a candidate; what it is follows from
-its profile, not from the solver's convergence.  Three classes:
+its profile, not from the solver's convergence.  Four classes, tested in this order (the
+first that applies):
 
 ``nonphysical``
     The profile breaks a sign the physics fixes: the slip velocity u_w <= 0 (the wall's
@@ -21,8 +22,20 @@ its profile, not from the solver's convergence.  Three classes:
       fraction at which sheared spheres of friction coefficient mu jam (see
       ``JAMMING_FRACTIONS``): 0.639 for frictionless spheres (random close packing, already
       below the model's nu_m = 0.644), lower for frictional ones.
+``near_packed``
+    Not a plug, but the part of the column within ``NEAR_PACKED_GAPS[0]`` = 1 % of nu_m
+    (nu >= 0.6376) holds at least ``NEAR_PACKED_SHARE`` of the holdup.  There chi of (6) is
+    above 61 and the mean free path d/(6 sqrt2 nu chi) below 3.0e-3 d (6.2e-4 d within 0.1 %):
+    a column of enduring contacts, sheared or not, not the collisional flow the theory
+    describes and the paper draws.  The numbers that decided the threshold: a scene with
+    figure 3's walls at holdup 8 (b_reading linear, b_length sigma, g2_prefactor sigma0_over_d)
+    has 75 % of its holdup within 1 % of nu_m and 56 % within 0.1 %, yet shears throughout, so
+    the plug rule misses it; of the report's states every flow has 0-11 % of its holdup within
+    1 % of nu_m and every near-packed column 36-100 %, so 25 % sits in the gap (README, "Is it
+    a flow?", gives what moves over a factor 3 of it).  The shares within 1 %, 0.1 % and
+    0.01 % (``NEAR_PACKED_GAPS``) are recorded for every state.
 ``flowing``
-    Neither.  Only a flowing state is a success.
+    None of these.  Only a flowing state is a success.
 
 The thresholds are stated once here (``CRITERIA``) and every Solution records the numbers
 behind its verdict.
@@ -36,7 +49,8 @@ import numpy as np
 
 from ..model import nu_z_from_phi
 
-CLASSES = ("flowing", "plug", "nonphysical")
+#: The classes, in order of preference when a case has several states (a flow first).
+CLASSES = ("flowing", "near_packed", "plug", "nonphysical")
 
 #: Packing gap z = 1 - nu/nu_m below which the material counts as jammed (see module docstring).
 JAM_GAP = 1e-5
@@ -44,6 +58,11 @@ JAM_GAP = 1e-5
 PLUG_HOLDUP_SHARE = 0.25
 #: ... and carrying less than this share of the velocity increase makes the state a plug.
 PLUG_VELOCITY_SHARE = 0.05
+#: Packing gaps z = 1 - nu/nu_m of the near-packed shares: within 1 %, 0.1 % and 0.01 % of nu_m.
+NEAR_PACKED_GAPS = (1e-2, 1e-3, 1e-4)
+#: A state whose part within NEAR_PACKED_GAPS[0] of nu_m holds at least this share of the holdup is
+#: near_packed (module docstring).
+NEAR_PACKED_SHARE = 0.25
 #: More than this share of the holdup above the computed domain is "material outside": the
 #: free surface is not in the solution (the default truncation x_top = 25 leaves e^-25).
 OUTSIDE_TOL = 1e-2
@@ -60,8 +79,39 @@ CRITERIA = {
     "plug_holdup_share": PLUG_HOLDUP_SHARE,
     "plug_velocity_share": PLUG_VELOCITY_SHARE,
     "outside_tol": OUTSIDE_TOL,
+    "near_packed_gaps": NEAR_PACKED_GAPS,
+    "near_packed_share": NEAR_PACKED_SHARE,
     "jamming_fractions": JAMMING_FRACTIONS,
 }
+
+
+def near_packed_shares(z, dm, holdup) -> dict:
+    """{gap: share of the holdup where z < gap} for every gap of NEAR_PACKED_GAPS.
+
+    ``z`` and ``dm`` are the packing gap and the holdup increment of the same pieces of the column
+    (Gauss points with their weights, or midpoints of census steps)."""
+    z, dm = np.asarray(z, dtype=float), np.asarray(dm, dtype=float)
+    return {g: float(np.nansum(np.where(z < g, dm, 0.0), axis=0) / holdup) for g in NEAR_PACKED_GAPS}
+
+
+def near_packed_reason(shares: dict) -> str:
+    """Why a state is near_packed, or "" when it is not (``shares`` from :func:`near_packed_shares`)."""
+    g = NEAR_PACKED_GAPS
+    if not shares[g[0]] >= NEAR_PACKED_SHARE:
+        return ""
+    return (f"near-packed: {shares[g[0]]:.0%} of the holdup lies within {g[0]:.0%} of nu_m ({shares[g[1]]:.0%} within "
+            f"{g[1]:.1%}, {shares[g[2]]:.0%} within {g[2]:.2%}), at least {NEAR_PACKED_SHARE:.0%}: a column of "
+            "enduring contacts, not a collisional flow")
+
+
+def sheared_class(plug_reasons, shares: dict) -> tuple:
+    """(verdict, reasons) of a state that is not nonphysical: "plug" when ``plug_reasons`` (the
+    jammed-block tests that fired) is not empty, else "near_packed" by ``shares``
+    (:func:`near_packed_shares`), else "flowing".  Both classifiers (collocation and census) end here."""
+    if plug_reasons:
+        return "plug", list(plug_reasons)
+    why = near_packed_reason(shares)
+    return ("near_packed", [why]) if why else ("flowing", [])
 
 
 def jamming_fraction(mu: float) -> float:
@@ -76,7 +126,7 @@ class Admissibility:
 
     Attributes
     ----------
-    verdict : {"flowing", "plug", "nonphysical"}
+    verdict : {"flowing", "near_packed", "plug", "nonphysical"}
     reasons : tuple of str
         Why (empty for a flowing state).
     slip_velocity : float
@@ -98,6 +148,8 @@ class Admissibility:
         nu_J(mu) of ``JAMMING_FRACTIONS``.
     frictional_jammed_holdup_share, frictional_jammed_velocity_share : float
         The same shares for the region nu >= nu_J(mu).
+    near_packed_shares : dict
+        {gap: share of the holdup where 1 - nu/nu_m < gap} for the gaps of NEAR_PACKED_GAPS.
     """
 
     verdict: str
@@ -113,6 +165,7 @@ class Admissibility:
     jamming_fraction: float = math.nan
     frictional_jammed_holdup_share: float = math.nan
     frictional_jammed_velocity_share: float = math.nan
+    near_packed_shares: dict = None
 
     @property
     def flowing(self) -> bool:
@@ -123,7 +176,10 @@ class Admissibility:
         d = asdict(self)
         d.pop("verdict")
         d.pop("reasons")
-        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+        shares = d.pop("near_packed_shares") or {}
+        d = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+        d["near_packed_shares"] = {f"{g:g}": v for g, v in shares.items()}
+        return d
 
 
 def _shares(jammed, dm, du, holdup, du_total):
@@ -161,6 +217,7 @@ def classify(pr) -> Admissibility:
     hs, vs = _shares(z < JAM_GAP, dm, du, P.holdup, du_total)
     nuJ = jamming_fraction(sc.mu)
     fhs, fvs = _shares(nu >= nuJ, dm, du, P.holdup, du_total)
+    near = near_packed_shares(z, dm, P.holdup)
     reasons = []
     if slip <= 0:
         reasons.append(f"slip velocity u_w = {slip:.4g} <= 0: the wall's shear work S_w u_w = {work:.3g} "
@@ -183,13 +240,15 @@ def classify(pr) -> Admissibility:
             reasons.append(f"the region above the jamming fraction nu_J(mu = {sc.mu:g}) = {nuJ:.3f} of sheared "
                            f"spheres holds {fhs:.0%} of the holdup but carries {fvs:.1%} of the velocity "
                            "increase")
-        verdict = "plug" if reasons else "flowing"
+        verdict, reasons = sheared_class(reasons, near)
     return Admissibility(verdict=verdict, reasons=tuple(reasons), slip_velocity=slip, wall_shear_work=work,
                          min_shear_rate=float(np.min(shear)), min_w=float(np.nanmin(w_n)),
                          outside_share=outside, min_packing_gap=float(np.min(z_n)),
                          jammed_holdup_share=hs, jammed_velocity_share=vs, jamming_fraction=nuJ,
-                         frictional_jammed_holdup_share=fhs, frictional_jammed_velocity_share=fvs)
+                         frictional_jammed_holdup_share=fhs, frictional_jammed_velocity_share=fvs,
+                         near_packed_shares=near)
 
 
-__all__ = ["Admissibility", "CLASSES", "CRITERIA", "JAM_GAP", "JAMMING_FRACTIONS", "OUTSIDE_TOL",
-           "PLUG_HOLDUP_SHARE", "PLUG_VELOCITY_SHARE", "classify", "jamming_fraction"]
+__all__ = ["Admissibility", "CLASSES", "CRITERIA", "JAM_GAP", "JAMMING_FRACTIONS", "NEAR_PACKED_GAPS",
+           "NEAR_PACKED_SHARE", "OUTSIDE_TOL", "PLUG_HOLDUP_SHARE", "PLUG_VELOCITY_SHARE", "classify",
+           "jamming_fraction", "near_packed_reason", "near_packed_shares", "sheared_class"]

@@ -28,8 +28,8 @@ only where the limit residual is within the observed distance |r - r_limit| of z
 other holdup the end is a certificate ("no zero for w_top above w_hi").  Where a limit residual
 vanishes, a branch of states runs to w_top -> 0 or infinity at that holdup: an asymptote, said so.
 
-Every state is then classified from its own profile (flowing / plug / nonphysical / static, the
-thresholds of :mod:`bvp_chute.solve.admissibility` and :mod:`bvp_chute.solve.attempt`) and, if
+Every state is then classified from its own profile (flowing / near_packed / plug / nonphysical /
+static, the thresholds of :mod:`bvp_chute.solve.admissibility` and :mod:`bvp_chute.solve.attempt`) and, if
 asked, polished by collocation (solve_bvp from the census profile); census and collocation must
 agree to ``AGREE_RTOL`` in slip, surface velocity and H(1e-2), or the state is flagged.
 
@@ -44,7 +44,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..model import NU_M, Scene
-from .admissibility import JAM_GAP, PLUG_HOLDUP_SHARE, PLUG_VELOCITY_SHARE, jamming_fraction
+from .admissibility import CLASSES as _ADMISSIBILITY_CLASSES
+from .admissibility import (JAM_GAP, NEAR_PACKED_GAPS, PLUG_HOLDUP_SHARE, PLUG_VELOCITY_SHARE, jamming_fraction,
+                            sheared_class)
 from .attempt import FROZEN_W, run, to_solution
 from .options import SolverOptions
 from .problem import Problem
@@ -56,8 +58,9 @@ AGREE_RTOL = 1e-8
 #: The status of a solve whose census found no steady state at all (the certificate says why).
 NO_STATE = "no_state"
 #: The classes of a census state: those of the admissibility module, and "static" (a frozen column:
-#: w below FROZEN_W at the mass median or at the surface, what attempt.frozen calls a static bed).
-CLASSES = ("flowing", "plug", "nonphysical", "static")
+#: w below FROZEN_W at the mass median or at the surface, what attempt.frozen calls a static bed),
+#: in order of preference when a case has several states.
+CLASSES = (*_ADMISSIBILITY_CLASSES, "static")
 
 
 @dataclass(frozen=True)
@@ -118,6 +121,9 @@ class CensusState(FlowScalars):
     verdict : str
         One of CLASSES, from the census profile.
     reasons : tuple of str
+    near_packed_shares : dict
+        {gap: share of the holdup where 1 - nu/nu_m < gap} for the gaps of
+        :data:`bvp_chute.solve.admissibility.NEAR_PACKED_GAPS`, from the census profile.
     residual_slope : float
         d r/d ln w_top at the state (0 at a fold in holdup).
     solution : Solution or None
@@ -134,6 +140,7 @@ class CensusState(FlowScalars):
     w_top: float
     verdict: str
     reasons: tuple
+    near_packed_shares: dict = field(default_factory=dict, compare=False)
     residual_slope: float = math.nan
     solution: Solution | None = field(default=None, repr=False, compare=False)
     agreement: float = math.nan
@@ -158,6 +165,7 @@ class CensusState(FlowScalars):
                 "height": f(self.height[1e-2]), "heights": {f"{k:g}": f(v) for k, v in self.height.items()},
                 "mean_nu": {f"{k:g}": f(v) for k, v in self.mean_nu.items()}, "max_nu": f(self.max_nu),
                 "wall_nu": f(self.wall_nu), "wall_w": f(self.wall_w), "class": self.verdict,
+                "near_packed_shares": {f"{k:g}": f(v) for k, v in self.near_packed_shares.items()},
                 "reasons": list(self.reasons), "regime": self.regime, "residual_slope": f(self.residual_slope),
                 "agreement": f(self.agreement), "flag": self.flag,
                 "polished": None if self.solution is None else self.solution.verdict}
@@ -585,6 +593,7 @@ def _numbers(td: TopDown, fl, cols, s_w, w_top, nus=SURFACE_NUS) -> list:
         vs = np.nansum(np.where(jam, dU, 0.0), axis=0) / U_w
         fhs = np.nansum(np.where(fjam, dN, 0.0), axis=0) / Nw
         fvs = np.nansum(np.where(fjam, dU, 0.0), axis=0) / U_w
+        near = {g: np.nansum(np.where(mid_z < g, dN, 0.0), axis=0) / Nw for g in NEAR_PACKED_GAPS}
     max_nu = np.nanmax(nu, axis=0)
     out = []
     for i in range(cols.size):
@@ -621,11 +630,12 @@ def _numbers(td: TopDown, fl, cols, s_w, w_top, nus=SURFACE_NUS) -> list:
             if fhs[i] >= PLUG_HOLDUP_SHARE and math.isfinite(fvs[i]) and fvs[i] < PLUG_VELOCITY_SHARE:
                 reasons.append(f"the region above the jamming fraction nu_J(mu = {td.scene.mu:g}) = {nuJ:.3f} holds "
                                f"{fhs[i]:.0%} of the holdup but carries {fvs[i]:.1%} of the velocity increase")
-            verdict = "plug" if reasons else "flowing"
+            verdict, reasons = sheared_class(reasons, {g: float(v[i]) for g, v in near.items()})
         out.append(dict(holdup=float(Nw[i] / cos_a), w_top=float(w_top[i]), slip_velocity=float(slip[i]),
                         surface_velocity=float(u_top[i]), flow_rate=float(flow[i]),
                         wall_nu=float(nu[-1, i]), wall_w=float(w_w[i]), max_nu=float(max_nu[i]),
                         height=ByNu(heights), mean_nu=ByNu(means), verdict=verdict, reasons=tuple(reasons),
+                        near_packed_shares={g: float(v[i]) for g, v in near.items()},
                         regime="dense" if max_nu[i] >= DENSE_NU else "dilute"))
     return out
 
@@ -1271,7 +1281,7 @@ RANGE_W_LO = 1e-4
 REFINE_POINTS = 7
 #: the columns of ``Census.curve``
 CURVE_COLUMNS = ("curve", "holdup", "w_top", "slip_velocity", "surface_velocity", "flow_rate", "height",
-                 "max_nu", "wall_nu", "class", "regime")
+                 "max_nu", "wall_nu", "near_packed_share", "class", "regime")
 
 
 def _curve_table(by_key, curves):
@@ -1281,7 +1291,9 @@ def _curve_table(by_key, curves):
             n = by_key[key]
             vals = dict(curve=c, holdup=n["holdup"], w_top=n["w_top"], slip_velocity=n["slip_velocity"],
                         surface_velocity=n["surface_velocity"], flow_rate=n["flow_rate"], height=n["height"][1e-2],
-                        max_nu=n["max_nu"], wall_nu=n["wall_nu"], **{"class": n["verdict"]}, regime=n["regime"])
+                        max_nu=n["max_nu"], wall_nu=n["wall_nu"],
+                        near_packed_share=n["near_packed_shares"][NEAR_PACKED_GAPS[0]], **{"class": n["verdict"]},
+                        regime=n["regime"])
             for k in CURVE_COLUMNS:
                 rows[k].append(vals[k])
     return {k: np.array(v) for k, v in rows.items()}

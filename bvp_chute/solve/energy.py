@@ -14,18 +14,28 @@ out, steady flows:
   N0 q_w = int (eps - P) d(eta) <= w_wall max(F2/nu) N0^2 / (2 cos alpha) then confines
   the wall state to  0 < q_w/w (nu_w) <= max(F2/nu) holdup / 2.  If no nu_w satisfies
   this, no steady flowing state exists (this needs the energy flux without the
-  concentration-gradient term);
+  concentration-gradient term).  On the samples, a wall state is admissible when it, or the
+  interval to a neighbouring sample over which q_w/w passes through (0, max(F2/nu) holdup/2],
+  satisfies this (q_w/w is continuous in nu_w);
 * the conduction length at the wall l_c = w_w/|dw/deta|_w = k3/(G q_w/w), using
   N0 = G w_w^2 (30): how far from the wall its energy supply can be conducted.
 
 Existence without the solver (:func:`existence_bound`).  The ratio P/eps and q_w/w do not
-depend on the holdup, so four cases follow from the tables alone:
+depend on the holdup, so five cases follow from the tables alone:
 
 * **no flow, dissipative** - P/eps < 1 at every nu and q_w <= 0 at every wall state: K
   must be positive everywhere but the wall cannot supply energy.  No steady flow at any
   holdup.
-* **minimum holdup** - P/eps < 1 at every nu, q_w > 0 for some wall states: the bound
-  above holds only if holdup >= m_min = 2 min_{nu_w: q_w > 0} (q_w/w) / max(F2/nu).
+* **minimum holdup** - P/eps < 1 at every nu, q_w > 0 at every wall state: the bound
+  above holds only if holdup >= m_min = 2 min_{nu_w} (q_w/w) / max(F2/nu).  The minimum and
+  the maximum are refined between the samples (a bounded Brent search on the two intervals
+  beside the extreme sample), so that m_min is not raised by the sampling;
+* **wall source and sink** - P/eps < 1 at every nu, q_w > 0 at some wall states and <= 0 at
+  others: q_w/w is continuous in nu_w, so it takes every small positive value, and the bound
+  confines the wall state but excludes no holdup.  (Before this case was split off, m_min took
+  the smallest positive sample and was not a bound: figure 5 under b_reading linear,
+  g2_prefactor sigma0_over_sigma, f0_collision mu, f3_bracket nu_chi has a flowing state at
+  holdup 3.282 where that m_min said 3.713.)
 * **no flow, productive** - P/eps > 1 at every nu and q_w >= 0 at every wall state: then
   (29) makes K increase with eta, so K < 0 below the surface (K -> 0 there), and the
   wall, which must absorb -K_w > 0, supplies energy instead.  No steady flow at any
@@ -49,6 +59,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from ..model import NU_M, phi_from_nu
 from .problem import Problem
@@ -110,6 +121,8 @@ BOUND_CASES = {
     "no_flow_dissipative": "no steady flow at any holdup: the bulk dissipates more than it produces at "
                            "every nu and the wall is a net sink at every wall state",
     "min_holdup": "steady flow needs holdup >= m_min: only the wall supplies energy",
+    "wall_mixed": "steady flow needs a wall state that supplies energy (q_w > 0), and some do; q_w/w takes every "
+                  "small positive value, so no holdup bound",
     "no_flow_productive": "no steady flow at any holdup: the bulk produces more than it dissipates at every "
                           "nu and the wall is a net source at every wall state",
     "wall_sink": "steady flow needs a wall state that absorbs energy (q_w < 0); no holdup bound",
@@ -169,15 +182,63 @@ def existence_bound(P: Problem) -> ExistenceBound:
     elif r.max() < 1:
         if q.max() <= 0:
             case = "no_flow_dissipative"
+        elif q.min() <= 0:
+            case = "wall_mixed"
         else:
             case = "min_holdup"
-            m_min = float(2.0 * q[q > 0].min() / b.F2_over_nu.max())
+            q_min = _refined(lambda phi: _wall_supply(P, phi), b.nu, q, "min")
+            f_max = _refined(lambda phi: _f2_over_nu(P, phi), b.nu, b.F2_over_nu, "max")
+            m_min = float(2.0 * q_min / f_max)
     elif r.min() > 1:
         case = "no_flow_productive" if q.min() >= 0 else "wall_sink"
     else:
         case = "none"
     return ExistenceBound(case=case, min_holdup=m_min, ratio_range=(float(r.min()), float(r.max())),
                           wall_supply_range=(float(q.min()), float(q.max())))
+
+
+def _wall_supply(P: Problem, phi):
+    """q_w/w at the wall state phi (nu_w), as in :func:`energy_budget`."""
+    _, _, c = P.coefficients(phi)
+    w_a = np.sqrt(P.N0 / c["G"])
+    return P.energy_flux(P.slip_phi(phi, w_a), w_a) / w_a
+
+
+def _f2_over_nu(P: Problem, phi):
+    nu, _, c = P.coefficients(phi)
+    return c["F2"] / nu
+
+
+def _refined(f, nu, values, which):
+    """The minimum (``which`` "min") or maximum of f over nu between the samples: a bounded Brent
+    search on each interval beside the extreme sample, in phi, never worse than the samples."""
+    values = np.asarray(values, dtype=float)
+    sign = 1.0 if which == "min" else -1.0
+    k = int(np.argmin(sign * values))
+    best = float(values[k])
+    phis = phi_from_nu(np.asarray(nu, dtype=float))
+    for lo, hi in ((k - 1, k), (k, k + 1)):
+        if lo < 0 or hi >= phis.size:
+            continue
+        a, b = sorted((float(phis[lo]), float(phis[hi])))
+        res = minimize_scalar(lambda x: sign * float(f(np.array([x]))[0]), bounds=(a, b), method="bounded",
+                              options={"xatol": 1e-10 * max(1.0, abs(a), abs(b))})
+        if np.isfinite(res.fun):
+            best = min(best, sign * float(res.fun)) if which == "min" else max(best, -float(res.fun))
+    return best
+
+
+def _admissible(q, bound):
+    """Mask of the samples next to a wall state with 0 < q_w/w <= bound: a sample inside, or either end
+    of an interval between neighbouring samples over which q (continuous in nu_w) passes through
+    (0, bound], so that a sign change between two samples is never read as "no wall state"."""
+    inside = (q > 0) & (q <= bound)
+    lo, hi = np.minimum(q[:-1], q[1:]), np.maximum(q[:-1], q[1:])
+    crosses = (hi > 0) & (lo <= bound)
+    out = inside.copy()
+    out[:-1] |= crosses
+    out[1:] |= crosses
+    return out
 
 
 def energy_budget(P: Problem) -> EnergyBudget:
@@ -193,7 +254,7 @@ def energy_budget(P: Problem) -> EnergyBudget:
     cg = P.scene.model.concentration_gradient_flux
     admissible = None
     if ratio.max() < 1 and not cg:
-        admissible = (qw > 0) & (qw <= F2nu.max() * P.holdup / 2)
+        admissible = _admissible(qw, F2nu.max() * P.holdup / 2)
     lc = np.where(qw > 0, c["k3"] / (c["G"] * np.where(qw > 0, qw, 1.0)), np.nan)
     return EnergyBudget(nu=nu, production_over_dissipation=ratio, wall_supply_per_w=qw,
                         F2_over_nu=F2nu, conduction_length=lc, admissible_wall=admissible, holdup=P.holdup)

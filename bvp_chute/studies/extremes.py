@@ -6,7 +6,7 @@ over the ranges users run the model at: alpha 1-80 deg, holdup 0.01-100, r 0.3-1
 :func:`bvp_chute.solve` at the default options (so within ``SolverOptions.time_budget``) and
 ends in one outcome:
 
-* ``flowing``, ``plug`` or ``nonphysical`` (a converged state and its class), or
+* ``flowing``, ``near_packed``, ``plug`` or ``nonphysical`` (a converged state and its class), or
 * a named failure: the solve's status (``not_converged``, ``static_bed``,
   ``continuation_failed``, ``time_budget``) with its reason;
 * ``error``: an exception escaped the solver; a defect.  The study records its message.
@@ -50,7 +50,7 @@ CORNERS = {
     "nearly elastic, deep (r 0.99, m 30)": dict(r=0.99, holdup=30.0),
     "dilute, steep (m 0.01, 45 deg)": dict(holdup=0.01, alpha_deg=45.0),
 }
-OUTCOMES = ("flowing", "plug", "nonphysical", "not_converged", "static_bed", "no_state", "continuation_failed",
+OUTCOMES = ("flowing", "near_packed", "plug", "nonphysical", "not_converged", "static_bed", "no_state", "continuation_failed",
             "time_budget", "error")
 
 

@@ -370,7 +370,8 @@ def _profile_figure(name, case, found_by_reading, path):
 
 _DEM_MARK = {"steady": ("o", "tab:green", "steady"), "transient": ("D", "gold", "transient (no verdict)"),
              "accelerating": ("^", "tab:red", "accelerating"), "stopped": ("s", "k", "stopped")}
-_MODEL_MARK = {"flowing": ("o", "tab:green", "flowing state"), "plug": ("X", "0.45", "plug only"),
+_MODEL_MARK = {"flowing": ("o", "tab:green", "flowing state"), "near_packed": ("*", "tab:olive", "near-packed only"),
+               "plug": ("X", "0.45", "plug only"),
                "nonphysical": ("P", "0.65", "nonphysical only"), "static": ("s", "0.8", "static column only"),
                "none": ("o", "none", "no steady state (census)")}
 
