@@ -342,9 +342,9 @@ def conclusions(cases: dict, reading: str, existence_rows=None, stated_rows=None
             extra["extrapolated"] = (f"on frictionless states continued to mu = mu_w = 0.002 (an extrapolation, not "
                                      f"counted): {e_ok} signs agree, {e_bad} disagree")
             why += "; " + extra["extrapolated"]
+        proved = proved_absent(cases, figs)
         rows.append(_row(cid, n_ok, n_bad, "at fixed holdup: " + "; ".join(det) + ". At fixed H(1e-2): "
-                         + "; ".join(h_det), why, proved_absent(cases, figs),
-                         verdict_fixed_H=verdict_of(h_ok, h_bad, proved_absent(cases, figs)), **extra))
+                         + "; ".join(h_det), why, proved, verdict_fixed_H=verdict_of(h_ok, h_bad, proved), **extra))
 
     # (xii) as printed and as §6 says it, on figures 18-19, at fixed holdup and at fixed H
     mine = [(_label(n, s), s) for n, _, s in _flowing_states(cases, ABOUT["xii"])]

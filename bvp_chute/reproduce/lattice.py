@@ -177,10 +177,7 @@ def solve_task(args) -> dict:
     key = _key(task)
     path = Path(cache_dir) / f"{key}.json" if cache_dir is not None else None
     if path is not None and path.exists():
-        cached = json.loads(path.read_text())
-        # pruned by the m_min case before it was found unsound: solve it now
-        if not (cached["pruned"] and cached["bound"]["case"] not in PRUNING_CASES):
-            return cached
+        return json.loads(path.read_text())       # the key holds the code's hash: no stale entry is read
     sc = scene_of(task.scene_name, dict(task.amb)).with_(model=model_of(dict(task.combo)))
     b = existence_bound(Problem.from_scene(sc, holdup=sc.holdup if sc.holdup is not None else 1.0))
     excluded = b.case in PRUNING_CASES

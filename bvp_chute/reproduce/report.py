@@ -32,7 +32,7 @@ from .conclusions import TEXT as CONCLUSION_TEXT
 from .conclusions import alpha_ranges, conclusions, window_text
 from .existence import contradictions, scan_existence, summary_rows
 from .figplots import plot_existence
-from .run import CACHEDIR, FIGDIR, Progress, run_group, solve_sets
+from .run import CACHEDIR, FIGDIR, Progress, flowing_curves, run_group, solve_sets
 from .stated import H_RTOL, stated_numbers
 from .states import CLOSURE_SENSITIVE, OTHER_CLOSURES, PRESETS, TREND_STEPS, short_verdict
 
@@ -68,8 +68,7 @@ def wrap_markdown(lines, width: int = 100) -> list:
 
 def _figure_cell(spec, by: dict, stated_rows) -> str:
     """One symbol and one short reason: a figure under one reading."""
-    n = len(spec.scenes)
-    k = sum(bool(by[name].flowing) for name in spec.scenes)
+    k, n = flowing_curves(spec, by)
     mine = [r for r in stated_rows if r["figure"] == spec.number]
     agree = sum(r["verdict"] == "agrees" for r in mine)
     tested = sum(r["verdict"] in ("agrees", "disagrees") for r in mine)

@@ -88,18 +88,20 @@ def _fmt(v, spec=".3g"):
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
 
 
+def flowing_curves(spec, by: dict) -> tuple:
+    """(k, n): how many of the figure's n curves have a flowing state (``by``: scene name -> case)."""
+    return sum(bool(by[name].flowing) for name in spec.scenes), len(spec.scenes)
+
+
 def figure_verdict(spec, by: dict) -> tuple:
     """(verdict, why) of one figure under one reading, from its curves' cases."""
-    n = len(spec.scenes)
-    k = sum(bool(by[name].flowing) for name in spec.scenes)
+    k, n = flowing_curves(spec, by)
     if k == n:
         return (f"a flowing state for every curve ({n} of {n})", "")
-    first = by[spec.scenes[0]]
     kinds = sorted({by[name].verdict for name in spec.scenes if not by[name].flowing})
     why = "; ".join(sorted({f"{name}: {_why_none(by[name])}" for name in spec.scenes if not by[name].flowing}))
     if k == 0:
         return (f"not reproduced: no flowing state for any curve ({', '.join(kinds)})", why)
-    del first
     return (f"partly: a flowing state for {k} of {n} curves", why)
 
 
@@ -179,5 +181,5 @@ def run_group(numbers, outdir, reading=None, cache_dir=None, progress: Progress 
     return {"cases": cases, "sections": sections, "files": files, "readings": readings}
 
 
-__all__ = ["CACHEDIR", "DATADIR", "FIGDIR", "Progress", "figure_section", "figure_verdict", "group_main", "run_group",
+__all__ = ["CACHEDIR", "DATADIR", "FIGDIR", "Progress", "figure_section", "figure_verdict", "flowing_curves", "group_main", "run_group",
            "solve_sets", "write_figure_csv"]

@@ -55,10 +55,10 @@ def _nothing(case) -> str:
 PROVED = "disagrees (proved)"
 
 
-def _missing(case) -> str:
-    """The verdict for a statement about a flow the case does not have: proved absent when the case
-    was solved (the census is complete), not testable when it was not."""
-    return "not testable" if case is None else PROVED
+def _missing(*cases) -> str:
+    """The verdict for a statement about a flow the cases do not have: proved absent when every case
+    was solved (the census is complete), not testable when one was not."""
+    return "not testable" if any(c is None for c in cases) else PROVED
 
 
 def _pick(case, H_paper=None):
@@ -159,8 +159,8 @@ def transition_rows(cases: dict, specs, figures) -> list:
             else:
                 pairs.append((mu, nu_wall_peak(s.metrics)))
         if len(pairs) < 2:
-            solved = all(cases.get(n) is not None for n in specs[fig].scenes)
-            rows.append(_row(f"numu_fig{fig}", fig, stmt, f"{paper}", "-", crit, PROVED if solved else "not testable",
+            rows.append(_row(f"numu_fig{fig}", fig, stmt, f"{paper}", "-", crit,
+                             _missing(*(cases.get(n) for n in specs[fig].scenes)),
                              f"flowing states for {len(pairs)} of {len(specs[fig].scenes)} mu values "
                              f"(none at {', '.join(missing)}); "
                              + _nothing(cases.get(specs[fig].scenes[0]))))
@@ -189,8 +189,7 @@ def k_sign_row(cases: dict, specs) -> dict:
         else:
             pairs.append((mu, s.metrics["K_wall"] > 0))
     if len(pairs) < 2:
-        solved = all(cases.get(n) is not None for n in specs[16].scenes)
-        return _row("ksign_fig16", 16, stmt, "0.21", "-", crit, PROVED if solved else "not testable",
+        return _row("ksign_fig16", 16, stmt, "0.21", "-", crit, _missing(*(cases.get(n) for n in specs[16].scenes)),
                     f"flowing states for {len(pairs)} of {len(specs[16].scenes)} mu values; "
                     + _nothing(cases.get(specs[16].scenes[0])))
     br = _bracket(pairs)

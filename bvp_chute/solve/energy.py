@@ -197,9 +197,10 @@ def existence_bound(P: Problem) -> ExistenceBound:
                           wall_supply_range=(float(q.min()), float(q.max())))
 
 
-def _wall_supply(P: Problem, phi):
-    """q_w/w at the wall state phi (nu_w), as in :func:`energy_budget`."""
-    _, _, c = P.coefficients(phi)
+def _wall_supply(P: Problem, phi, c=None):
+    """q_w/w at the wall states phi (nu_w): (50) per unit w, with the wall's w from (30) at N = N0
+    (``c``: the coefficients at phi, if already computed)."""
+    c = P.coefficients(phi)[2] if c is None else c
     w_a = np.sqrt(P.N0 / c["G"])
     return P.energy_flux(P.slip_phi(phi, w_a), w_a) / w_a
 
@@ -247,9 +248,7 @@ def energy_budget(P: Problem) -> EnergyBudget:
     phi = phi_from_nu(nu_s)
     nu, _, c = P.coefficients(phi)
     ratio = P.tan_a**2 * nu * c["F0"] / (c["F1"] * c["F2"])
-    w_a = np.sqrt(P.N0 / c["G"])           # the wall w of a wall state nu_w, from (30) with N = N0
-    slip = P.slip_phi(phi, w_a)
-    qw = P.energy_flux(slip, w_a) / w_a    # (50) per unit w at that wall state
+    qw = _wall_supply(P, phi, c)
     F2nu = c["F2"] / nu
     cg = P.scene.model.concentration_gradient_flux
     admissible = None
