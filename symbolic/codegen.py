@@ -350,6 +350,34 @@ def _phi_function(signature, doc, exprs, given):
     return "\n".join(lines) + "\n"
 
 
+def _point_rhs(name, states, exprs, doc):
+    """A rate function as two: ``<name>_of(s, y, p, nu, z, c)``, the rates as a tuple from the states y,
+    the parameters p, nu, z and the coefficient values c (order ``VALUE_NAMES``) given -- arithmetic
+    only, so it serves arrays and scalars alike and compiles as it is (``bvp_chute.solve.jit``) --
+    and ``<name>(s, y, p, closure)``, the array function that evaluates the coefficients and calls it."""
+    flat = list(exprs)
+    k = len(flat)
+    needed = _needed(flat)
+    if set(needed) & (set(S.COEFFICIENT_NAMES) - set(S.VALUE_NAMES)):
+        raise ValueError(f"{name}: a point function takes the coefficient values only")
+    lines = [f"def {name}_of(s, y, p, nu, z, c):",
+             f'    """The rates of ``{name}`` as a tuple of {k}, from nu, z and the coefficient values c given\n'
+             '    (order ``VALUE_NAMES``); arithmetic only: y, p, c may be tuples of scalars or of arrays."""']
+    lines += _unpack(states, needed, "y")
+    lines += _unpack(S.PARAM_NAMES, needed, "p")
+    lines += _unpack(S.VALUE_NAMES, needed, "c")
+    tmp, outs = _block(flat)
+    lines += tmp
+    lines.append(f"    return ({', '.join(outs)},)")
+    lines += ["", "", f"def {name}(s, y, p, closure):", f'    """{doc}"""',
+              "    nu, z, c = values_at_phi(y[0], p, closure)",
+              "    shape = numpy.broadcast(s, y[0]).shape",
+              f"    out = numpy.empty(({k},) + shape)",
+              f"    {', '.join(f'out[{n}]' for n in range(k))} = {name}_of(s, y, p, nu, z, c)",
+              "    return out"]
+    return "\n".join(lines) + "\n"
+
+
 def topdown_module() -> str:
     """The top-down (census) system of :mod:`symbolic.topdown`: its rates in s = ln N, the Jacobian of
     its core, the wall residual and the free-surface series."""
@@ -362,13 +390,12 @@ def topdown_module() -> str:
             "a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the\n"
             "free-surface start.")
     names = TD.STATE_NAMES
-    parts = [_array_function(
-        "rhs_topdown", "s, y, p, closure",
+    parts = [_point_rhs(
+        "rhs_topdown", names, T.rhs,
         "d/ds of the top-down states (phi, Qh, zeta, Uh, Vh); y is (5, m), returns (5, m).\n\n"
         "    s = ln N; Qh = K/(N^2 w); zeta is the depth below the start (d zeta/ds = -d eta/ds), U = N Uh the\n"
         "    velocity lost from it (dU/ds = -du/ds), V = N^2 Vh = int U dN.  The (phi, Qh) rates contain no\n"
-        "    square root of N/G (w cancels).\n    ",
-        names, T.rhs, "s, phi"), "\n\n"]
+        "    square root of N/G (w cancels).\n    "), "\n\n"]
     parts.append(_array_function(
         "jac_topdown", "s, y, p, closure",
         "Jacobian of the core: d(dphi/ds, dQh/ds)/d(phi, Qh), shape (2, 2, m).", names, T.jac, "s, phi", jac=True))

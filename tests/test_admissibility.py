@@ -232,7 +232,8 @@ def test_no_preset_reports_a_success_with_negative_slip(reading, alpha, tmp_path
 def test_figure_3_walls_at_holdup_8_are_a_near_packed_column_not_a_flow(tmp_path, capsys):
     """The case that decided the near-packed rule: figure 3's walls (s_hat 0.4) at holdup 8 under
     linear/sigma/sigma0_over_d.  Of its two steady states one is a plug; the other shears
-    throughout (no plug) but holds 75 % of its holdup within 1 % of nu_m and 56 % within 0.1 %.
+    throughout (no plug) but holds 74 % of its holdup within 1 % of nu_m and 56 % within 0.1 %
+    (0.7431 and 0.5636 on 200,000 re-stepped points).
     Census and collocation class it near_packed, the shares recomputed from the collocation nodes
     agree, and ``chute census`` does not call it a flow (exit 1)."""
     sc = BUILTIN["fig3_s0.4"].with_(height=None, holdup=8.0, model=OLD)
@@ -240,14 +241,14 @@ def test_figure_3_walls_at_holdup_8_are_a_near_packed_column_not_a_flow(tmp_path
     assert sorted(s.verdict for s in c.states) == ["near_packed", "plug"]
     st = next(s for s in c.states if s.verdict == "near_packed")
     sh = st.near_packed_shares
-    assert sh[1e-2] == pytest.approx(0.748, abs=0.005) and sh[1e-3] == pytest.approx(0.559, abs=0.005)
+    assert sh[1e-2] == pytest.approx(0.743, abs=0.005) and sh[1e-3] == pytest.approx(0.564, abs=0.005)
     assert sh[1e-2] >= NEAR_PACKED_SHARE > sh[1e-2] / 3          # not a borderline case
     sol = st.solution
     assert sol.status == "converged" and not sol.success and sol.verdict == "near_packed"
     a = sol.admissibility
     assert a.jammed_velocity_share >= PLUG_VELOCITY_SHARE or a.jammed_holdup_share < PLUG_HOLDUP_SHARE
     for g in NEAR_PACKED_GAPS:
-        assert a.near_packed_shares[g] == pytest.approx(sh[g], abs=0.01)
+        assert a.near_packed_shares[g] == pytest.approx(sh[g], abs=0.003)
     # the 1 % share from the node arrays (trapezoid), independently of both classifiers
     near = (1 - sol.nu / NU_M) < NEAR_PACKED_GAPS[0]
     both = near[1:] & near[:-1]

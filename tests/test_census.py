@@ -181,7 +181,7 @@ def test_census_and_collocation_agree_and_classes_match():
             assert num.mean_nu[nu_s] == pytest.approx(st.mean_nu[nu_s], rel=1e-8), nu_s
         assert num.flow_rate == pytest.approx(st.flow_rate, rel=1e-8)
         for g, v in st.near_packed_shares.items():
-            assert st.solution.admissibility.near_packed_shares[g] == pytest.approx(v, abs=0.01), g
+            assert st.solution.admissibility.near_packed_shares[g] == pytest.approx(v, abs=0.003), g
 
 
 def test_the_states_a_multistart_search_found_at_figure_11():

@@ -96,7 +96,10 @@ def test_ctrl_c_ends_with_one_line_exit_130_and_marks_the_run(tmp_path):
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
-    assert p.returncode == 130, err
+    run = tmp_path / "x" / "run.json"
+    assert p.returncode == 130, (err, out, run.read_text() if run.exists() else None,
+                                 [ln for ln in (tmp_path / "x" / "extremes.csv").read_text().splitlines()
+                                  if ",error," in ln] if (tmp_path / "x" / "extremes.csv").exists() else None)
     assert err.strip().splitlines() == [f"chute: interrupted; {Path('x') / 'run.json'} marks the run interrupted"]
     assert json.loads((tmp_path / "x" / "run.json").read_text())["state"] == "interrupted"
 

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 253ece358b0cc2ce96c0198d481cb9b1e093364c15a73c0cf2934687ed9e6c4c
+# INPUT_HASH: a67ac7d5575fb3c392dff6751fc6c766067973a7df8e97ecf688625c337776fa
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 7d6fd55e2048e3b3c32681b3d330d7826b195d7d9aba32256b527c3adb4e45cc
+# INPUT_HASH: db30d68ba1117785f6fad98dc13f254cbf8a49b645d24161e53f3d726f5728fb
 
 import numpy
 

@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 5b7fcbf87d246511782edacd6dd55266316bedfac4ab0750b20f6ac714909b84
+# INPUT_HASH: 358aa5daa980f5028027f6369b63782ee4a9ecf6da44e2461d5280def2eb8591
 
 from scipy.special import expit
 

@@ -7,7 +7,7 @@ as §4 does; cg_flux = 1 keeps it.  The form switches are parameters too (symbol
 FORM_SWITCHES): f0_mu, f3_nu, f3_rounded reach the coefficients, shear_54 = 1 integrates the
 velocity by (54) instead of (38).  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: ef9358c0544e45e7ddf2f1e3fbed5b56311babc84a3f26b4eca9cbc3bd26a9e0
+# INPUT_HASH: 8de8851827fc0433fd1452817485abb8ad810708608f29d60fe4d55d92dfc72e
 
 import numpy
 

@@ -6,23 +6,19 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: a4a94753a5331acef73d0aa54db2639e43b0ddff852a6916d5b6d0a67a2cbe10
+# INPUT_HASH: 7419e9e39035049fc04833e005a3ccff06097fa6f8d5ae981ae2e34e9df398fc
 
 import numpy
 
 from .coefficients import coefficients_at_phi, values_at_phi
 
 
-def rhs_topdown(s, y, p, closure):
-    """d/ds of the top-down states (phi, Qh, zeta, Uh, Vh); y is (5, m), returns (5, m).
-
-    s = ln N; Qh = K/(N^2 w); zeta is the depth below the start (d zeta/ds = -d eta/ds), U = N Uh the
-    velocity lost from it (dU/ds = -du/ds), V = N^2 Vh = int U dN.  The (phi, Qh) rates contain no
-    square root of N/G (w cancels).
-    """
-    phi, Qh, _, Uh, Vh = y
+def rhs_topdown_of(s, y, p, nu, z, c):
+    """The rates of ``rhs_topdown`` as a tuple of 5, from nu, z and the coefficient values c given
+    (order ``VALUE_NAMES``); arithmetic only: y, p, c may be tuples of scalars or of arrays."""
+    _, Qh, _, Uh, Vh = y
     tan_a, cos_a, _, _, _, _, _, _, _, _, _, _, cg_flux, _, _, _, _, shear_54 = p
-    nu, z, (_, F0, F1, F2, _, k3, G, dG_dnu, k_cg) = values_at_phi(phi, p, closure)
+    _, F0, F1, F2, _, k3, G, dG_dnu, k_cg = c
     t0 = cos_a**(-1.0)
     t1 = dG_dnu*k3
     t2 = 2*G
@@ -38,13 +34,20 @@ def rhs_topdown(s, y, p, closure):
     t12 = F1**(-1.0)
     t13 = nu**(-1.0)
     t14 = t0*t13
-    shape = numpy.broadcast(s, phi).shape
+    return (-G*t0*t5*(Qh*t2*t7 - k3*t6)/(nu**2*z), -t12*t14*t5*(2*F1*t1*t10 + 2*G**2*t3*t9 + G*t1*t9 + Qh**2*dG_dnu*t11*t7 - t1*t8 + 5*t10*t11*t3 - t4*t8), t14*numpy.exp(s), numpy.sqrt(G)*t0*t12*t13*tan_a*numpy.exp((1/2)*s)/(F0*shear_54 - shear_54 + 1) - Uh, Uh - 2*Vh,)
+
+
+def rhs_topdown(s, y, p, closure):
+    """d/ds of the top-down states (phi, Qh, zeta, Uh, Vh); y is (5, m), returns (5, m).
+
+    s = ln N; Qh = K/(N^2 w); zeta is the depth below the start (d zeta/ds = -d eta/ds), U = N Uh the
+    velocity lost from it (dU/ds = -du/ds), V = N^2 Vh = int U dN.  The (phi, Qh) rates contain no
+    square root of N/G (w cancels).
+    """
+    nu, z, c = values_at_phi(y[0], p, closure)
+    shape = numpy.broadcast(s, y[0]).shape
     out = numpy.empty((5,) + shape)
-    out[0] = -G*t0*t5*(Qh*t2*t7 - k3*t6)/(nu**2*z)
-    out[1] = -t12*t14*t5*(2*F1*t1*t10 + 2*G**2*t3*t9 + G*t1*t9 + Qh**2*dG_dnu*t11*t7 - t1*t8 + 5*t10*t11*t3 - t4*t8)
-    out[2] = t14*numpy.exp(s)
-    out[3] = numpy.sqrt(G)*t0*t12*t13*tan_a*numpy.exp((1/2)*s)/(F0*shear_54 - shear_54 + 1) - Uh
-    out[4] = Uh - 2*Vh
+    out[0], out[1], out[2], out[3], out[4] = rhs_topdown_of(s, y, p, nu, z, c)
     return out
 
 

@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them; q_sign = -1 gives (50) the sign it is printed with).
 """
-# INPUT_HASH: 1ec297817e63f1cf36a7ae1b2fb446a04fe96bb82c35a13894d4d86126de64d4
+# INPUT_HASH: 15880bd745c819c174c4caff3d68f416dc4087270cc8602ac453bcb42411d10b
 
 import numpy
 

@@ -547,12 +547,24 @@ def _crossings(td: TopDown, fl, cols, nus=SURFACE_NUS):
     return out_s, out_z
 
 
+def _part_below(x, level):
+    """The part of each node interval (K - 1, n) where x < level, x taken linear in the interval: 1 or 0
+    where both ends lie on one side, the fraction up to the crossing where they do not (so that a share
+    does not depend on where the nodes happen to fall, as a midpoint rule's does by up to a step)."""
+    a, b = x[:-1], x[1:]
+    with np.errstate(all="ignore"):
+        frac = np.where(a < level, (level - a) / (b - a), (b - level) / (b - a))
+    both, neither = (a < level) & (b < level), (a >= level) & (b >= level)
+    return np.where(both, 1.0, np.where(neither | ~np.isfinite(frac), 0.0, np.clip(frac, 0.0, 1.0)))
+
+
 def _numbers(td: TopDown, fl, cols, s_w, w_top, nus=SURFACE_NUS) -> list:
     """The numbers and class of the states carried by trajectories ``cols`` with their walls at
     ``s_w`` (ln N_w), from the trajectories' nodes down to the wall; one dict per state.
 
-    Shares of the class are sums over the node intervals (trapezoid in N): holdup share
-    int_jammed dN / N_w, velocity share int_jammed dU / U_w (U_w = u(top) - u(wall)).
+    Shares of the class are sums over the node intervals (trapezoid in N, an interval that crosses the
+    level counted up to the crossing, :func:`_part_below`): holdup share int_jammed dN / N_w, velocity
+    share int_jammed dU / U_w (U_w = u(top) - u(wall)).
     """
     cols = np.asarray(cols, dtype=int)
     s_w = np.asarray(s_w, dtype=float)
@@ -584,16 +596,14 @@ def _numbers(td: TopDown, fl, cols, s_w, w_top, nus=SURFACE_NUS) -> list:
         w = td.w(S, Y[:, 0])
     U = N * Y[:, 3]
     dN, dU = np.diff(N, axis=0), np.diff(U, axis=0)
-    mid_z, mid_nu = 0.5 * (z[1:] + z[:-1]), 0.5 * (nu[1:] + nu[:-1])
-    jam = mid_z < JAM_GAP
     nuJ = jamming_fraction(td.scene.mu)
-    fjam = mid_nu >= nuJ
     with np.errstate(all="ignore"):
-        hs = np.nansum(np.where(jam, dN, 0.0), axis=0) / Nw
-        vs = np.nansum(np.where(jam, dU, 0.0), axis=0) / U_w
-        fhs = np.nansum(np.where(fjam, dN, 0.0), axis=0) / Nw
-        fvs = np.nansum(np.where(fjam, dU, 0.0), axis=0) / U_w
-        near = {g: np.nansum(np.where(mid_z < g, dN, 0.0), axis=0) / Nw for g in NEAR_PACKED_GAPS}
+        jam, fjam = _part_below(z, JAM_GAP), _part_below(-nu, -nuJ)
+        hs = np.nansum(jam * dN, axis=0) / Nw
+        vs = np.nansum(jam * dU, axis=0) / U_w
+        fhs = np.nansum(fjam * dN, axis=0) / Nw
+        fvs = np.nansum(fjam * dU, axis=0) / U_w
+        near = {g: np.nansum(_part_below(z, g) * dN, axis=0) / Nw for g in NEAR_PACKED_GAPS}
     max_nu = np.nanmax(nu, axis=0)
     out = []
     for i in range(cols.size):

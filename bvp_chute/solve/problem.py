@@ -165,7 +165,9 @@ class Problem:
                 break
         if not done.all():
             phi = np.where(done, phi, self._bisect_G(G_target, lo, hi))
-        return np.where(inside, phi, self._bisect_G(G_target, lo, hi) if not inside.all() else phi)
+        # a target outside G(lo)..G(hi) (or not a number): the end of [lo, hi] it lies beyond, which is
+        # where the bisection of [lo, hi] ends too (to the last bit), without its 80 evaluations
+        return np.where(inside, phi, np.where(lt >= lg[-1], hi, lo))
 
     def _bisect_G(self, G_target, lo, hi, iters=80):
         a = np.full(G_target.shape, lo)

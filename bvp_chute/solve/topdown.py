@@ -33,6 +33,7 @@ from scipy.integrate import DOP853
 
 from .._generated import topdown as gen_td
 from ..model import NU_M, Scene
+from . import jit
 from .problem import Problem
 
 #: phi is clipped to [-PHI_CLIP, PHI_CLIP] where the coefficients are evaluated (module docstring)
@@ -54,6 +55,8 @@ MIN_STEP = 1e-9
 #: below this nu a trajectory is in the dilute limit (module docstring)
 NU_DILUTE = 1e-20
 PHI_DILUTE = math.log(NU_DILUTE / NU_M)
+#: what the compiled trajectories take of the above (:func:`bvp_chute.solve.jit.kernels`)
+LIMITS = (PHI_CLIP, PHI_DILUTE, MAX_STEP, MIN_STEP, Q_BLOWUP)
 
 # The explicit Runge-Kutta pair DOP853 (Hairer, Norsett & Wanner, Solving ODEs I, §II.10): order 8,
 # error estimated by its embedded 5th- and 3rd-order combinations; its tableau is read from SciPy's
@@ -82,6 +85,11 @@ class TopDown:
         self.p, self.closure = P.p, P.closure
         self.cos_a, self.tan_a = P.cos_a, P.tan_a
         self.beta, self.q1, self.u1, self.w2 = (float(v) for v in gen_td.top_series(self.p, self.closure))
+        #: the parameters as a tuple of floats (what the compiled trajectories take)
+        self.p_tuple = tuple(float(v) for v in self.p)
+        #: whether this scene's trajectories may run compiled (:mod:`bvp_chute.solve.jit`); False runs
+        #: them in NumPy (the reference the compiled ones are tested against)
+        self.compiled = True
 
     # -- the generated functions, with phi clipped where the coefficients are evaluated -----
     def rhs(self, s, y):
@@ -251,6 +259,8 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
         if sensitivity:
             y = np.concatenate([y, td.start_sensitivity(y)])
         f = rhs(s0, y)
+    if jit.available() and not sensitivity and td.compiled:
+        return _fly_compiled(td, w_top, s0, y, f, stops, s_end, rtol, atol[:N_STATES, 0], quadratures, max_steps)
     s = s0.copy()
     h = np.maximum(1e-3, 1e-2 * np.abs(s0))
     active = np.isfinite(y).all(axis=0) & np.isfinite(f).all(axis=0) & (s < s_end)
@@ -348,6 +358,36 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
                    dilute_from=clipped, steps=int(count.max()) - 1, rejected=int(rejected), evaluations=evals)
 
 
+def _fly_compiled(td, w_top, s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps) -> Flights:
+    """:func:`fly`'s loop compiled (:mod:`bvp_chute.solve.jit`), one trajectory after another; a
+    trajectory with more nodes than the first allotment is integrated again with a larger one."""
+    integrate, _ = jit.kernels(td.closure, LIMITS)
+    m = w_top.size
+    P = td.p_tuple
+    y0t, f0t = np.ascontiguousarray(y0.T), np.ascontiguousarray(f0.T)
+    at = np.ascontiguousarray(atol, dtype=float)
+    cap = 512
+    out = integrate(s0, y0t, f0t, stops, float(s_end), float(rtol), at, bool(quadratures), int(max_steps), P, cap)
+    S, Y, F, count, end, dil, at_stop, rejected, tries, over = out
+    while over.any():
+        cap *= 4
+        redo = np.nonzero(over)[0]
+        part = integrate(s0[redo], y0t[redo], f0t[redo], stops, float(s_end), float(rtol), at, bool(quadratures),
+                         int(max_steps), P, cap)
+        grown = [np.full((m, cap) + a.shape[2:], np.nan) for a in (S, Y, F)]
+        for g, a, b in zip(grown, (S, Y, F), part[:3]):
+            g[:, :a.shape[1]] = a
+            g[redo] = b
+        S, Y, F = grown
+        for a, b in zip((count, end, dil, at_stop, rejected, tries, over), part[3:]):
+            a[redo] = b
+    k = int(count.max())
+    return Flights(w_top=w_top, s=np.ascontiguousarray(S[:, :k].T), y=np.ascontiguousarray(Y[:, :k].transpose(1, 2, 0)),
+                   f=np.ascontiguousarray(F[:, :k].transpose(1, 2, 0)), count=count.astype(int), end=end,
+                   stops=stops, at_stop=np.ascontiguousarray(at_stop.transpose(1, 2, 0)), dilute_from=dil,
+                   steps=k - 1, rejected=int(rejected.sum()), evaluations=int(tries.max()) * _STAGES if m else 0)
+
+
 def restep(td: TopDown, fl: Flights, cols, s_at) -> np.ndarray:
     """States (5, n) of trajectories ``cols`` (n,) at ``s_at`` (n,): one Dormand-Prince step from the
     nearest accepted node at or below (its local error is the integration's, at most)."""
@@ -361,6 +401,11 @@ def restep(td: TopDown, fl: Flights, cols, s_at) -> np.ndarray:
     y0 = fl.y[k, :, cols].T if cols.size else np.zeros((n, 0))
     f0 = fl.f[k, :, cols].T if cols.size else np.zeros((n, 0))
     h = s_at - s0
+    if jit.available() and n == N_STATES and td.compiled and cols.size:
+        _, step = jit.kernels(td.closure, LIMITS)
+        return np.ascontiguousarray(step(np.ascontiguousarray(s0, dtype=float), np.ascontiguousarray(y0.T),
+                                         np.ascontiguousarray(f0.T), np.ascontiguousarray(h, dtype=float),
+                                         td.p_tuple).T)
     with np.errstate(all="ignore"):
         y, _ = _step(td.rhs_sensitivity if n > N_STATES else td.rhs, s0, y0, f0, h, last=False)
     return y

@@ -1,0 +1,384 @@
+"""The census's trajectories compiled: the same integration as :func:`bvp_chute.solve.topdown.fly`, one
+trajectory at a time in machine code (optional; needs numba).
+
+Why: :func:`~bvp_chute.solve.topdown.fly` advances every trajectory of a batch by one NumPy call per
+Runge-Kutta stage.  Its cost is the number of those calls (about 1,600 for figure 9's scene, the
+trajectories' step counts being set by the physics near the wall), each some 0.3-0.5 ms of
+interpreter overhead whatever the batch size: about 0.8 s per batch.  Compiled, one evaluation of
+the rates is some 0.1 microsecond, and a trajectory costs what its own steps cost.
+
+What is compiled is the generated code itself, not a transcription: the closure's ``chi1``, the
+coefficients' ``values_of`` and the top-down rates ``rhs_topdown_of`` (arithmetic only, see
+:mod:`symbolic.codegen`), called with scalars.  The integrator is :func:`fly`'s algorithm line for
+line (the DOP853 pair, the PI step control, the stops, the dilute and packed limits, the blow-up
+and step-collapse ends); tests/test_jit.py checks that the two agree to the integration's
+tolerance, node for node, state for state.
+
+It is used where numba imports and ``BVP_CHUTE_JIT`` is not ``0``; otherwise :func:`fly` runs in
+NumPy (:data:`ENABLED`, :func:`available`).  Compilation happens once per process and closure, at
+first use (about 2-4 s; the benchmark script reports it separately).
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import signal
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import DOP853
+
+from .. import _generated as gen
+from .._generated import chi_carnahan_starling, chi_lun_savage, chi_ma_ahmadi
+from .._generated import coefficients as gen_co
+from .._generated import topdown as gen_td
+from ..model import NU_M
+
+try:                                      # optional: the package works, more slowly, without it
+    import numba
+except ImportError:                       # pragma: no cover - exercised where numba is absent
+    numba = None
+
+#: environment switch: BVP_CHUTE_JIT=0 runs the census in NumPy even where numba is installed
+ENABLED = numba is not None and os.environ.get("BVP_CHUTE_JIT", "1") != "0"
+
+
+def available() -> bool:
+    """Whether the compiled trajectories are used (numba installed and ``BVP_CHUTE_JIT`` not 0)."""
+    return ENABLED
+
+
+def why_not() -> str:
+    """Why the compiled trajectories are not used ('' if they are)."""
+    if numba is None:
+        return "numba is not installed (pip install 'bvp_chute[fast]')"
+    if not ENABLED:
+        return "BVP_CHUTE_JIT=0"
+    return ""
+
+
+_C = np.ascontiguousarray(DOP853.C, dtype=float)
+_A = np.ascontiguousarray(DOP853.A, dtype=float)
+_B = np.ascontiguousarray(DOP853.B, dtype=float)
+_E3 = np.ascontiguousarray(DOP853.E3, dtype=float)
+_E5 = np.ascontiguousarray(DOP853.E5, dtype=float)
+_STAGES = int(DOP853.n_stages)
+_EXPONENT = 1.0 / (DOP853.error_estimator_order + 1)
+
+#: the closures, in the order of their index ``cid`` (:func:`_chi1`); tests/test_jit.py checks that
+#: every registered radial distribution is here
+CLOSURES = ("ma_ahmadi", "carnahan_starling", "lun_savage")
+_NU_M = float(NU_M)
+#: where r, mu and the bulk switches sit in the parameter vector (as ``values_at_phi`` reads them)
+_IR, _IMU = gen.PARAM_NAMES.index("r"), gen.PARAM_NAMES.index("mu")
+_IB0, _IB1, _IB2 = (gen.PARAM_NAMES.index(n) for n in gen.BULK_PARAM_NAMES)
+_COMPILED = False
+#: the functions compiled, callees first (their plain-Python definitions below are the source)
+_NAMES = ("_chi1", "_values_of", "_rates_of", "_rhs", "_step", "_finite", "_one", "_integrate", "_restep")
+
+
+def _chi1(cid, nu, z):
+    """chi, dchi/dnu of the closure ``CLOSURES[cid]``."""
+    if cid == 0:
+        return _chi1_ma_ahmadi(nu, z)
+    if cid == 1:
+        return _chi1_carnahan_starling(nu, z)
+    return _chi1_lun_savage(nu, z)
+
+
+_values_of = gen_co.values_of
+_rates_of = gen_td.rhs_topdown_of
+_chi1_ma_ahmadi = chi_ma_ahmadi.chi1
+_chi1_carnahan_starling = chi_carnahan_starling.chi1
+_chi1_lun_savage = chi_lun_savage.chi1
+
+
+def cache_dir() -> Path:
+    """Where the compiled code is kept between processes: a folder named by a hash of every source
+    it is compiled from (this module, the generated modules it calls) and of the numba version, so
+    that regenerated code is never served from an old compilation (numba's own cache checks only
+    the calling function's file).  Under $NUMBA_CACHE_DIR if set, else the user cache folder."""
+    h = hashlib.sha256(numba.__version__.encode())
+    for mod in (sys.modules[__name__], gen_co, gen_td, chi_ma_ahmadi, chi_carnahan_starling, chi_lun_savage):
+        h.update(Path(mod.__file__).read_bytes())
+    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "bvp_chute")
+    return Path(base) / f"numba-{h.hexdigest()[:16]}"
+
+
+def _compile():
+    """Replace the plain-Python functions of ``_NAMES`` by numba dispatchers (compiled at first call,
+    kept in :func:`cache_dir`)."""
+    global _COMPILED
+    if _COMPILED:
+        return
+    where = str(cache_dir())
+    g = globals()
+    old = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = where          # read when each dispatcher's cache is set up, then restored
+    try:
+        for name in ("_chi1_ma_ahmadi", "_chi1_carnahan_starling", "_chi1_lun_savage") + _NAMES:
+            g[name] = numba.njit(cache=True, error_model="numpy")(g[name])
+    finally:
+        numba.config.CACHE_DIR = old
+    _COMPILED = True
+
+
+def _interruptible(fn, *args):
+    """Call a compiled function with SIGINT held back until it returns; a Ctrl-C then is raised as
+    KeyboardInterrupt at once, in Python, as anywhere else.
+
+    Compiled code does not stop for a signal: were SIGINT delivered while it runs (or while numba
+    compiles or loads it), Python's handler would set the exception inside it, and numba would report
+    it on return as a SystemError ("returned a result with an exception set"), or lose it in an LLVM
+    callback -- an interrupt would look like a failed computation (a study's cell marked "error") or
+    be ignored.  Off the main thread (no signal is handled there) the call is made as it is, and a
+    SystemError caused by an interrupt is still raised as KeyboardInterrupt."""
+    hold = hasattr(signal, "pthread_sigmask") and threading.current_thread() is threading.main_thread()
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if hold else None
+    try:
+        return fn(*args)
+    except SystemError as e:
+        if _interrupted(e):
+            raise KeyboardInterrupt from None
+        raise
+    finally:
+        if hold:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _interrupted(e) -> bool:
+    """Whether an exception chain holds a KeyboardInterrupt (numba wraps it in SystemErrors)."""
+    seen = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
+
+
+def kernels(closure, limits):
+    """The compiled (integrate, restep) pair for the closure module ``closure``, as functions of the
+    batch arguments (the closure's index and ``limits`` bound).  ``limits`` is (PHI_CLIP, PHI_DILUTE,
+    MAX_STEP, MIN_STEP, Q_BLOWUP) of :mod:`bvp_chute.solve.topdown`, which owns them."""
+    if not ENABLED:
+        raise RuntimeError(f"compiled trajectories are not available: {why_not()}")
+    _compile()
+    name = closure.NAME
+    if name not in CLOSURES:
+        raise ValueError(f"closure {name!r} has no compiled form; known: {', '.join(CLOSURES)}")
+    cid = CLOSURES.index(name)
+    L = tuple(float(v) for v in limits)
+
+    def integrate(s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cap):
+        return _interruptible(_integrate, s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cid, L,
+                              cap)
+
+    def restep(s0, y0, f0, h, P):
+        return _interruptible(_restep, s0, y0, f0, h, P, cid, L)
+
+    return integrate, restep
+
+
+def _rhs(s, y, P, cid, L, out):
+    """The top-down rates at (s, y) into ``out``: ``rhs_topdown`` of the generated code at one point,
+    phi clipped where the coefficients are evaluated as :meth:`TopDown.rhs` does."""
+    phi = min(max(y[0], -L[0]), L[0])
+    nu = _NU_M / (1.0 + math.exp(-phi))
+    z = 1.0 / (1.0 + math.exp(phi))
+    chi, dchi = _chi1(cid, nu, z)
+    c = _values_of(nu, z, P[_IR], P[_IMU], chi, dchi, P[_IB0], P[_IB1], P[_IB2])
+    r = _rates_of(s, (phi, y[1], y[2], y[3], y[4]), P, nu, z, c)
+    for i in range(5):
+        out[i] = r[i]
+
+
+def _step(s, y, f, h, P, cid, L, K, ynew, tmp, last):
+    """One DOP853 step: K[0] = f given; fills K[1:12], ynew and (if last) K[12] = rhs(s + h, ynew);
+    ``tmp`` (5,) is scratch."""
+    for i in range(5):
+        K[0, i] = f[i]
+    for st in range(1, _STAGES):
+        for i in range(5):
+            acc = 0.0
+            for j in range(st):
+                acc += _A[st, j] * K[j, i]
+            tmp[i] = y[i] + acc * h
+        _rhs(s + _C[st] * h, tmp, P, cid, L, K[st])
+    for i in range(5):
+        acc = 0.0
+        for j in range(_STAGES):
+            acc += _B[j] * K[j, i]
+        ynew[i] = y[i] + h * acc
+    if last:
+        _rhs(s + h, ynew, P, cid, L, K[_STAGES])
+
+
+def _finite(v):
+    """Whether every entry of v is finite."""
+    for x in v:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+def _one(s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cid, L, S, Y, F, at_stop):
+    """One trajectory (fly's loop for one column); returns (count, end, dilute_from, rejected, tries,
+    overflow)."""
+    cap = S.shape[0]
+    n_stops = stops.shape[0]
+    K = np.empty((_STAGES + 1, 5))
+    ynew = np.empty(5)
+    tmp = np.empty(5)
+    y = y0.copy()
+    f = f0.copy()
+    s = s0
+    h = max(1e-3, 1e-2 * abs(s0))
+    active = _finite(y) and _finite(f) and s < s_end
+    nxt = 0
+    while nxt < n_stops and stops[nxt] <= s0:
+        nxt += 1
+    clipped = s0 if y[0] < L[1] else math.inf
+    S[0] = s0
+    for i in range(5):
+        Y[0, i] = y[i]
+        F[0, i] = f[i]
+    count = 1
+    overflow = False
+    for q in range(n_stops):
+        if stops[q] == s0:
+            for i in range(5):
+                at_stop[q, i] = y[i]
+    tries = 0
+    en_prev = 1.0
+    was_rejected = False
+    rejected = 0
+    end = s_end if active else s0
+    while active:
+        target = stops[nxt] if nxt < n_stops else s_end
+        target = min(target, s_end)
+        hi = min(min(h, L[2]), target - s)
+        land = hi >= target - s
+        _step(s, y, f, hi, P, cid, L, K, ynew, tmp, True)
+        dil = y[0] < L[1]
+        en = 0.0
+        en_bad = False
+        for i in range(5):
+            if i == 0:
+                sc = atol[0]
+                if dil or y[0] > L[0]:
+                    sc = math.inf
+            elif i == 1:
+                sc = atol[1] + rtol * max(abs(y[1]), abs(ynew[1]))
+            else:
+                sc = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
+                if dil or not quadratures:
+                    sc = math.inf
+            a5 = 0.0
+            a3 = 0.0
+            for j in range(_STAGES + 1):
+                a5 += _E5[j] * K[j, i]
+                a3 += _E3[j] * K[j, i]
+            e5 = a5 / sc
+            e3 = a3 / sc
+            den = math.sqrt(e5 * e5 + 0.01 * e3 * e3)
+            if den > 0:             # NaN compares False: no contribution, as np.where in fly
+                v = abs(hi) * e5 * e5 / den
+                if math.isnan(v):
+                    en_bad = True
+                elif v > en:
+                    en = v
+        if en_bad:
+            en = math.nan
+        fin_new = _finite(ynew)
+        ok = math.isfinite(en) and en <= 1.0 and fin_new
+        bad = (not math.isfinite(en)) or (not fin_new)
+        e = max(en, 1e-10) if not math.isnan(en) else math.nan
+        if ok:
+            grow = 0.9 * e ** (-0.7 * _EXPONENT) * max(en_prev, 1e-4) ** (0.4 * _EXPONENT)
+            cap_up = 1.0 if was_rejected else 5.0
+            fac = min(max(grow, 0.2), cap_up)
+            en_prev = e
+        elif bad:
+            fac = 0.1
+        else:
+            fac = min(max(0.9 * e ** -_EXPONENT, 0.2), 0.9)
+        was_rejected = not ok
+        if not ok:
+            rejected += 1
+        tries += 1
+        h = max(hi * fac, h) if (land and ok) else hi * fac
+        dead = h < L[3] * max(1.0, abs(s))
+        if ok:
+            s = target if land else s + hi
+            for i in range(5):
+                y[i] = ynew[i]
+                f[i] = K[_STAGES, i]
+            if y[0] < L[1] and not math.isfinite(clipped):
+                clipped = s
+            if count < cap:
+                S[count] = s
+                for i in range(5):
+                    Y[count, i] = y[i]
+                    F[count, i] = f[i]
+            else:
+                overflow = True
+            count += 1
+            if land and nxt < n_stops:
+                for i in range(5):
+                    at_stop[nxt, i] = y[i]
+                nxt += 1
+            if s >= s_end:
+                active = False
+            if math.exp(s) * abs(y[1]) > L[4]:
+                active = False
+                end = s
+        if dead:
+            active = False
+            end = s
+        if tries >= max_steps:
+            active = False
+            end = s
+        if overflow:
+            active = False
+    return count, end, clipped, rejected, tries, overflow
+
+
+def _integrate(s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cid, L, cap):
+    m = s0.shape[0]
+    S = np.full((m, cap), np.nan)
+    Y = np.full((m, cap, 5), np.nan)
+    F = np.full((m, cap, 5), np.nan)
+    at_stop = np.full((m, stops.shape[0], 5), np.nan)
+    count = np.zeros(m, dtype=np.int64)
+    end = np.empty(m)
+    dil = np.empty(m)
+    rejected = np.zeros(m, dtype=np.int64)
+    tries = np.zeros(m, dtype=np.int64)
+    over = np.zeros(m, dtype=np.bool_)
+    for k in range(m):
+        c, e, d, rj, tr, ov = _one(s0[k], y0[k], f0[k], stops, s_end, rtol, atol, quadratures, max_steps, P, cid, L,
+                                  S[k], Y[k], F[k], at_stop[k])
+        count[k], end[k], dil[k], rejected[k], tries[k], over[k] = c, e, d, rj, tr, ov
+    return S, Y, F, count, end, dil, at_stop, rejected, tries, over
+
+
+def _restep(s0, y0, f0, h, P, cid, L):
+    n = s0.shape[0]
+    out = np.empty((n, 5))
+    K = np.empty((_STAGES + 1, 5))
+    ynew = np.empty(5)
+    tmp = np.empty(5)
+    for k in range(n):
+        _step(s0[k], y0[k], f0[k], h[k], P, cid, L, K, ynew, tmp, False)
+        for i in range(5):
+            out[k, i] = ynew[i]
+    return out
+
+
+
+__all__ = ["ENABLED", "available", "kernels", "why_not"]

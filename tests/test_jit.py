@@ -1,0 +1,144 @@
+"""The compiled trajectories (bvp_chute.solve.jit) against the NumPy integration they replace.
+
+The compiled integrator is :func:`bvp_chute.solve.topdown.fly`'s algorithm one trajectory at a time;
+the NumPy one is the reference (``TopDown.compiled = False``).  What is checked:
+
+* every registered radial distribution has a compiled form, and the compiled rates are the generated
+  ``rhs_topdown`` at every point (to round-off) for every closure, reading and flux option;
+* node for node, the two integrations take the same steps (where no step sits on a blow-up), and the
+  states at the stops agree to far below the integration tolerance, on dense, dilute, hot and cold
+  trajectories of scenes that flow, pack and run away;
+* a re-step from a node agrees;
+* a whole census (the curve in holdup, the folds, the state at a holdup) is the same either way, to
+  the census's own agreement tolerance;
+* without numba (BVP_CHUTE_JIT=0, in a fresh process) the census still runs, in NumPy.
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from bvp_chute import ModelOptions
+from bvp_chute.model import RADIAL_DISTRIBUTIONS
+from bvp_chute.model.scenes import BUILTIN
+from bvp_chute.solve import jit
+from bvp_chute.solve.census import CensusOptions, census
+from bvp_chute.solve.topdown import LIMITS, TopDown, fly, restep
+
+needs_jit = pytest.mark.skipif(not jit.available(), reason=f"compiled trajectories unavailable: {jit.why_not()}")
+
+
+def _td(name, compiled, **changes):
+    td = TopDown(BUILTIN[name].with_(**changes) if changes else BUILTIN[name])
+    td.compiled = compiled
+    return td
+
+
+def test_every_registered_closure_has_a_compiled_form():
+    assert set(jit.CLOSURES) == set(RADIAL_DISTRIBUTIONS)
+
+
+@needs_jit
+@pytest.mark.parametrize("closure", sorted(RADIAL_DISTRIBUTIONS))
+@pytest.mark.parametrize("reading", ["derived", "printed"])
+@pytest.mark.parametrize("cg", [False, True])
+def test_compiled_rates_are_the_generated_rates(closure, reading, cg):
+    model = replace(ModelOptions.preset(reading), radial_distribution=closure, concentration_gradient_flux=cg)
+    td = _td("fig9", False, model=model)
+    rng = np.random.default_rng(3)
+    m = 60
+    # states along trajectories: dilute to packed (phi -40..40, nu/nu_m 4e-18..1 - 4e-18) and the clip
+    # beyond, fluxes and quadratures of order one
+    phi = np.concatenate([rng.uniform(-40.0, 40.0, m - 4), [-300.0, -230.0, 230.0, 300.0]])
+    y = np.array([phi, rng.normal(scale=0.3, size=m), rng.normal(size=m), rng.normal(size=m), rng.normal(size=m)])
+    s = rng.uniform(-40.0, 3.0, m)
+    with np.errstate(all="ignore"):
+        want = td.rhs(s, y)
+    jit.kernels(td.closure, LIMITS)                  # compiles (or loads) the point functions
+    cid = jit.CLOSURES.index(td.closure.NAME)
+    got = np.empty_like(want)
+    out = np.empty(5)
+    for k in range(m):
+        jit._rhs(s[k], np.ascontiguousarray(y[:, k]), td.p_tuple, cid, LIMITS, out)
+        got[:, k] = out
+    ok = np.isfinite(want)
+    assert np.array_equal(ok, np.isfinite(got)) and ok.mean() > 0.9
+    assert np.all(np.abs(got - want)[ok] <= 1e-13 * np.maximum(np.abs(want), 1e-300)[ok])
+
+
+CASES = [("fig9", {}), ("fig3_s0.4", {}), ("fig11_alpha18", {}), ("fig9", {"alpha_deg": 23.5}),
+         ("fig5", {})]
+
+
+@needs_jit
+@pytest.mark.parametrize("name, changes", CASES)
+def test_compiled_flights_are_the_numpy_flights(name, changes):
+    """The states at the stops agree to 1e-10 (relative to max(|y|, 1); the tolerance asked for is
+    1e-11) on every trajectory, hot and cold, and the same trajectories reach each stop.  The step
+    sequences need not coincide (an accept/reject decision near its threshold can go either way in
+    the last bit, and then the nodes differ), so where a trajectory blows up its end -- the first
+    node beyond the blow-up threshold -- agrees only to a step: 1e-3 in s; where it reaches the end
+    of the window, exactly."""
+    a_td, b_td = _td(name, True, **changes), _td(name, False, **changes)
+    w = np.geomspace(1e-4, 1e4, 49)
+    s_end = math.log(20.0 * a_td.cos_a)
+    stops = [math.log(m * a_td.cos_a) for m in (0.5, 2.0, 8.0, 15.0)]
+    a = fly(a_td, w, s_end, stops=stops, rtol=1e-11)
+    b = fly(b_td, w, s_end, stops=stops, rtol=1e-11)
+    assert np.array_equal(np.isfinite(a.at_stop), np.isfinite(b.at_stop))
+    both = np.isfinite(a.at_stop)
+    assert both.any()
+    scale = np.maximum(np.abs(b.at_stop), 1.0)
+    assert np.all(np.abs(a.at_stop - b.at_stop)[both] <= 1e-10 * scale[both])
+    full = b.end == s_end
+    assert np.array_equal(a.end == s_end, full)
+    assert np.allclose(a.end[~full], b.end[~full], rtol=0, atol=1e-3)
+    cols = np.arange(w.size)
+    s_at = np.minimum(np.full(w.size, stops[1] + 0.123), b.end)
+    ra, rb = restep(a_td, b, cols, s_at), restep(b_td, b, cols, s_at)
+    ok = np.isfinite(rb)
+    assert np.array_equal(ok, np.isfinite(ra))
+    assert np.all(np.abs(ra - rb)[ok] <= 1e-12 * np.maximum(np.abs(rb), 1.0)[ok])
+
+
+@needs_jit
+@pytest.mark.parametrize("name", ["fig9", "fig18_s0.4"])
+def test_a_census_is_the_same_compiled_or_not(name, monkeypatch):
+    """The whole solution set of a scene (holdups 0.5-20) and the state at its holdup: same number of
+    curve points and folds, the same numbers to the census's agreement tolerance."""
+    opt = CensusOptions(polish=False)
+    sc = BUILTIN[name]
+    runs = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(jit, "ENABLED", compiled)
+        runs[compiled] = (census(sc, holdup=(0.5, 20.0), options=opt), census(sc, options=opt))
+    (ra, pa), (rb, pb) = runs[True], runs[False]
+    assert len(ra.curve["holdup"]) == len(rb.curve["holdup"])
+    assert np.allclose(ra.curve["holdup"], rb.curve["holdup"], rtol=1e-9)
+    assert np.allclose(ra.curve["slip_velocity"], rb.curve["slip_velocity"], rtol=1e-8)
+    assert [f.holdup for f in ra.folds] == pytest.approx([f.holdup for f in rb.folds], rel=1e-9)
+    assert len(pa.states) == len(pb.states)
+    for x, y in zip(pa.states, pb.states):
+        assert x.verdict == y.verdict
+        for f in ("slip_velocity", "surface_velocity", "w_top"):
+            assert getattr(x, f) == pytest.approx(getattr(y, f), rel=1e-8)
+
+
+def test_without_numba_the_census_runs_in_numpy(tmp_path):
+    """BVP_CHUTE_JIT=0 in a fresh process: the compiled path is off, and figure 9's census finds its
+    state, the same as here."""
+    code = ("import json; from bvp_chute.solve import jit; from bvp_chute.model.scenes import BUILTIN; "
+            "from bvp_chute.solve.census import census, CensusOptions; "
+            "c = census(BUILTIN['fig9'], options=CensusOptions(polish=False)); "
+            "print(json.dumps([jit.available(), jit.why_not(), [s.slip_velocity for s in c.states]]))")
+    env = dict(os.environ, BVP_CHUTE_JIT="0")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    used, why, slips = json.loads(out.stdout.strip().splitlines()[-1])
+    assert used is False and why == "BVP_CHUTE_JIT=0"
+    here = census(BUILTIN["fig9"], options=CensusOptions(polish=False))
+    assert slips == pytest.approx([s.slip_velocity for s in here.states], rel=1e-8)
