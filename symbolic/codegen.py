@@ -378,6 +378,25 @@ def _point_rhs(name, states, exprs, doc):
     return "\n".join(lines) + "\n"
 
 
+def _point_residual(name, exprs, doc):
+    """A function of a wall state (s, phi, Qh) as two, like :func:`_point_rhs`: ``<name>_of(s, phi, Qh,
+    p, nu, z, c)`` with all the coefficients c given (order ``COEFFICIENT_NAMES``), arithmetic only,
+    and ``<name>(s, phi, Qh, p, closure)``, which evaluates them and calls it."""
+    needed = _needed(exprs)
+    lines = [f"def {name}_of(s, phi, Qh, p, nu, z, c):",
+             f'    """``{name}`` from nu, z and the coefficients c given (order ``COEFFICIENT_NAMES``);\n'
+             '    arithmetic only: scalars or arrays."""']
+    lines += _unpack(S.PARAM_NAMES, needed, "p")
+    lines += _unpack(S.COEFFICIENT_NAMES, needed, "c")
+    tmp, outs = _block(exprs)
+    lines += tmp
+    lines.append(f"    return ({', '.join(outs)},)")
+    lines += ["", "", f"def {name}(s, phi, Qh, p, closure):", f'    """{doc}"""',
+              "    nu, z, c = coefficients_at_phi(phi, p, closure)",
+              f"    return {name}_of(s, phi, Qh, p, nu, z, c)"]
+    return "\n".join(lines) + "\n"
+
+
 def topdown_module() -> str:
     """The top-down (census) system of :mod:`symbolic.topdown`: its rates in s = ln N, the Jacobian of
     its core, the wall residual and the free-surface series."""
@@ -400,11 +419,10 @@ def topdown_module() -> str:
         "jac_topdown", "s, y, p, closure",
         "Jacobian of the core: d(dphi/ds, dQh/ds)/d(phi, Qh), shape (2, 2, m).", names, T.jac, "s, phi", jac=True))
     parts.append("\n\n")
-    parts.append(_phi_function(
-        "wall_residual(s, phi, Qh, p, closure)",
-        '    """r = N Qh - R(nu) and dr/dphi at a wall state (s = ln N, phi, Qh): (50) with (49), divided by w\n'
-        '    (dr/dQh = N)."""',
-        [T.residual, T.dresidual_dphi], given=("s", "phi", "Qh")))
+    parts.append(_point_residual(
+        "wall_residual", [T.residual, T.dresidual_dphi],
+        "r = N Qh - R(nu) and dr/dphi at a wall state (s = ln N, phi, Qh): (50) with (49), divided by w\n"
+        "    (dr/dQh = N)."))
     parts.append("\n\n")
     # the free-surface series: dilute limits in (r, mu, chi0), then beta, q1, u1, w2
     chi0_line = "    chi0 = float(closure.chi0(0.0, 1.0)[0])"
@@ -478,7 +496,12 @@ def coefficients_module() -> str:
               '    """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives\n'
               '    (the switches as in ``values``)."""',
               "    chi, chi1, chi2, = closure.chi2(nu, z)",
-              f"    {', '.join(S.VALUE_NAMES)} = values_of(nu, z, r, mu, chi, chi1, {bulk})"]
+              f"    v = values_of(nu, z, r, mu, chi, chi1, {bulk})",
+              f"    return coefficients_of(nu, z, r, mu, chi1, chi2, v, {bulk})", "", "",
+              f"def coefficients_of(nu, z, r, mu, chi1, chi2, v, {bulk}):",
+              '    """``coefficients`` from the first two nu-derivatives of chi and the values v = ``values_of``\n'
+              '    given (arithmetic only, as ``values_of``; it calls nothing, so it compiles as it is)."""',
+              f"    {', '.join(S.VALUE_NAMES)} = v"]
     lines += dlines + [ret.format(", ".join(n if n in S.VALUE_NAMES else by_name[n] for n in S.COEFFICIENT_NAMES))]
     ir, imu = S.PARAM_NAMES.index("r"), S.PARAM_NAMES.index("mu")
     from_p = ", ".join(f"p[{S.PARAM_NAMES.index(n)}]" for n in S.BULK_PARAM_NAMES)

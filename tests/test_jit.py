@@ -3,8 +3,9 @@
 The compiled integrator is :func:`bvp_chute.solve.topdown.fly`'s algorithm one trajectory at a time;
 the NumPy one is the reference (``TopDown.compiled = False``).  What is checked:
 
-* every registered radial distribution has a compiled form, and the compiled rates are the generated
-  ``rhs_topdown`` at every point (to round-off) for every closure, reading and flux option;
+* every registered radial distribution has a compiled form, and the compiled rates and wall residual
+  are the generated ``rhs_topdown`` and ``wall_residual`` at every point (to round-off) for every
+  closure, reading and flux option;
 * node for node, the two integrations take the same steps (where no step sits on a blow-up), and the
   states at the stops agree to far below the integration tolerance, on dense, dilute, hot and cold
   trajectories of scenes that flow, pack and run away;
@@ -69,6 +70,28 @@ def test_compiled_rates_are_the_generated_rates(closure, reading, cg):
     ok = np.isfinite(want)
     assert np.array_equal(ok, np.isfinite(got)) and ok.mean() > 0.9
     assert np.all(np.abs(got - want)[ok] <= 1e-13 * np.maximum(np.abs(want), 1e-300)[ok])
+
+
+@needs_jit
+@pytest.mark.parametrize("closure", sorted(RADIAL_DISTRIBUTIONS))
+@pytest.mark.parametrize("reading", ["derived", "printed", "printed_wall"])
+def test_compiled_residual_is_the_generated_residual(closure, reading):
+    """The wall residual r and dr/dphi at many wall states, compiled (TopDown.residual with ``compiled``)
+    against the generated NumPy function (``compiled`` off), phi clipped alike."""
+    model = replace(ModelOptions.preset(reading), radial_distribution=closure)
+    a, b = _td("fig9", True, model=model), _td("fig9", False, model=model)
+    rng = np.random.default_rng(5)
+    phi = np.concatenate([rng.uniform(-40.0, 40.0, 200), [-300.0, 300.0]])
+    Qh = rng.normal(scale=0.3, size=phi.size)
+    s = rng.uniform(-10.0, 3.0, phi.size).reshape(2, -1)
+    ra, da = a.residual(s, phi.reshape(2, -1), Qh.reshape(2, -1))
+    with np.errstate(all="ignore"):
+        rb, db = b.residual(s, phi.reshape(2, -1), Qh.reshape(2, -1))
+    assert ra.shape == rb.shape == (2, phi.size // 2)
+    for x, y in ((ra, rb), (da, db)):
+        ok = np.isfinite(y)
+        assert np.array_equal(ok, np.isfinite(x)) and ok.mean() > 0.9
+        assert np.all(np.abs(x - y)[ok] <= 1e-12 * np.maximum(np.abs(y), 1e-3)[ok])
 
 
 CASES = [("fig9", {}), ("fig3_s0.4", {}), ("fig11_alpha18", {}), ("fig9", {"alpha_deg": 23.5}),

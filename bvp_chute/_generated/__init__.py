@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: a67ac7d5575fb3c392dff6751fc6c766067973a7df8e97ecf688625c337776fa
+# INPUT_HASH: f48a7f4a194072dc6c625810a7677fad7ea7b44c670946b2bbb05d8e4f833a80
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

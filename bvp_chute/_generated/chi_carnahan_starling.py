@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 0c5ec2f131775b27c89bd172441bf974e3f087114ad35713a9abdfbf0a1a0a2d
+# INPUT_HASH: b6eba15cd21125185663e3b8a6bff12f2a5b1e44e2eeecaa169b8633cfc2262c
 
 import numpy
 

@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: db30d68ba1117785f6fad98dc13f254cbf8a49b645d24161e53f3d726f5728fb
+# INPUT_HASH: 94ee3f168aeac72f5e722ec46c8c068bf6b6b567a7a67a8316d54802909ff86f
 
 import numpy
 

@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 358aa5daa980f5028027f6369b63782ee4a9ecf6da44e2461d5280def2eb8591
+# INPUT_HASH: 2f4fa60f0d8d8920f4c886f6b4a5c76a564d90af1d66ff54d460d1109f19b6e4
 
 from scipy.special import expit
 
@@ -46,7 +46,14 @@ def coefficients(nu, z, r, mu, closure, f0_mu=0.0, f3_nu=0.0, f3_rounded=0.0):
     """All the coefficients, in the order of ``COEFFICIENT_NAMES``: ``values`` and the nu-derivatives
     (the switches as in ``values``)."""
     chi, chi1, chi2, = closure.chi2(nu, z)
-    chi, F0, F1, F2, F3, k3, G, dG_dnu, k_cg = values_of(nu, z, r, mu, chi, chi1, f0_mu, f3_nu, f3_rounded)
+    v = values_of(nu, z, r, mu, chi, chi1, f0_mu, f3_nu, f3_rounded)
+    return coefficients_of(nu, z, r, mu, chi1, chi2, v, f0_mu, f3_nu, f3_rounded)
+
+
+def coefficients_of(nu, z, r, mu, chi1, chi2, v, f0_mu, f3_nu, f3_rounded):
+    """``coefficients`` from the first two nu-derivatives of chi and the values v = ``values_of``
+    given (arithmetic only, as ``values_of``; it calls nothing, so it compiles as it is)."""
+    chi, F0, F1, F2, F3, k3, G, dG_dnu, k_cg = v
     t0 = f0_mu - 1
     t1 = chi*t0
     t2 = f0_mu*mu

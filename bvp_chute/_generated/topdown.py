@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: 7419e9e39035049fc04833e005a3ccff06097fa6f8d5ae981ae2e34e9df398fc
+# INPUT_HASH: 2a08f3959478801e8c1daec7f27352ad706a59d096182bf527f1ba84de9037d7
 
 import numpy
 
@@ -110,11 +110,11 @@ def jac_topdown(s, y, p, closure):
     return out
 
 
-def wall_residual(s, phi, Qh, p, closure):
-    """r = N Qh - R(nu) and dr/dphi at a wall state (s = ln N, phi, Qh): (50) with (49), divided by w
-    (dr/dQh = N)."""
+def wall_residual_of(s, phi, Qh, p, nu, z, c):
+    """``wall_residual`` from nu, z and the coefficients c given (order ``COEFFICIENT_NAMES``);
+    arithmetic only: scalars or arrays."""
     tan_a, _, _, _, _, G1, C_w, g2a, g2b, b0, b1, b2, _, _, _, _, q_sign, _ = p
-    nu, z, (chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _) = coefficients_at_phi(phi, p, closure)
+    chi, _, F1, _, _, _, G, dG_dnu, _, dF1_dnu, _, _, dchi_dnu, _, _, _ = c
     t0 = q_sign*tan_a**2/G1
     t1 = F1**(-1.0)
     t2 = G*t1
@@ -128,6 +128,13 @@ def wall_residual(s, phi, Qh, p, closure):
     t10 = t8*t9
     t11 = g2a + t10 + t4 + t7
     return ((3/2)*C_w*q_sign + Qh*numpy.exp(s) + g2a*t3 - 2/3*t0 + t10*t3 + t3*t4 + t3*t7, nu*t0*t1*z*(G*b1*t6 - G*b2*t9/nu**2 + G*dchi_dnu*t4*(t5 - t8/chi**2) - dF1_dnu*t11*t2 + dG_dnu*t11),)
+
+
+def wall_residual(s, phi, Qh, p, closure):
+    """r = N Qh - R(nu) and dr/dphi at a wall state (s = ln N, phi, Qh): (50) with (49), divided by w
+    (dr/dQh = N)."""
+    nu, z, c = coefficients_at_phi(phi, p, closure)
+    return wall_residual_of(s, phi, Qh, p, nu, z, c)
 
 
 def top_series(p, closure):

@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from matplotlib.ticker import FuncFormatter
 
 from ..solve.census import CURVE_COLUMNS
 from . import runlog
@@ -66,6 +67,22 @@ def census_record(target, curve_census=None) -> dict:
     return out
 
 
+def _plain(v, _pos=None) -> str:
+    return f"{v:g}"
+
+
+def _blank(v, _pos=None) -> str:
+    return ""
+
+
+def _plain_2_5(v, _pos=None) -> str:
+    """A minor tick's label on a log axis: only at 2 and 5 times a power of ten."""
+    if not v > 0:
+        return ""
+    lead = v / 10.0 ** math.floor(math.log10(v) + 1e-9)
+    return f"{v:g}" if any(abs(lead - k) < 1e-6 for k in (2.0, 5.0)) else ""
+
+
 def census_figure(curve_census, target=None):
     """The solution set (module docstring): two panels, slip velocity and H(1e-2) against the holdup."""
     fig = _figure(figsize=(11.0, 4.6))
@@ -75,11 +92,15 @@ def census_figure(curve_census, target=None):
     for ax, (key, label) in zip(axes, keys):
         _style(ax)
         if len(cu.get("holdup", ())):
+            # every zero curve in one line, NaN between curves (one artist, not one per curve)
+            xs, ys = [], []
             for c in sorted(set(cu["curve"])):
                 m = cu["curve"] == c
                 x, y = cu["holdup"][m], cu[key][m]
                 ok = np.isfinite(x) & np.isfinite(y)
-                ax.plot(x[ok], y[ok], "-", color="0.75", lw=0.8, zorder=1)
+                xs += [x[ok], [np.nan]]
+                ys += [y[ok], [np.nan]]
+            ax.plot(np.concatenate(xs), np.concatenate(ys), "-", color="0.75", lw=0.8, zorder=1)
             for cls, (col, mk) in CLASS_STYLE.items():
                 m = (cu["class"] == cls) & np.isfinite(cu[key])
                 if m.any():
@@ -109,8 +130,16 @@ def census_figure(curve_census, target=None):
                                if (ax is axes[0] and st is target.states[0]) else None)
         ax.set_xscale("log")
         vals = cu[key][np.isfinite(cu[key])] if len(cu.get("holdup", ())) else np.array([])
+        logs = [ax.xaxis]
         if vals.size and np.all(vals > 0) and vals.max() / vals.min() > 100:
             ax.set_yscale("log")
+            logs.append(ax.yaxis)
+        # plain numbers on log axes (0.1, 1, 10, and 2 and 5 between on the holdup axis): a holdup
+        # reads better so than as 10^-1, and plain labels need no mathtext (a third of the picture's cost)
+        for axis in logs:
+            axis.set_major_formatter(FuncFormatter(_plain))
+            axis.set_minor_formatter(FuncFormatter(_plain_2_5 if axis is ax.xaxis else _blank))
+        ax.tick_params(which="minor", labelsize=8)
         ax.set_xlabel(r"holdup $m = \int\nu\,d\eta$ (in $d$)", fontsize=9)
         ax.set_ylabel(label, fontsize=9)
     sc = curve_census.scene

@@ -881,28 +881,21 @@ def _zeros_along(td, fl, cols, s_lo, s_hi):
     cols = np.asarray(cols, dtype=int)
     r, drds = _node_residuals(td, fl, cols)
     S = fl.s[:, cols]
-    A, B, C, cand = [], [], [], []
-    for i in range(cols.size):
-        n = int(fl.count[cols[i]])
-        ss, rr, dd = S[:n, i], r[:n, i], drds[:n, i]
-        inside = (ss[1:] >= s_lo) & (ss[:-1] <= s_hi)
-        fin = np.isfinite(rr[1:]) & np.isfinite(rr[:-1])
-        for k in np.nonzero(inside & fin)[0]:
-            ra, rb = rr[k], rr[k + 1]
-            if ra == 0.0:
-                continue
-            if np.sign(ra) != np.sign(rb):
-                A.append(ss[k])
-                B.append(ss[k + 1])
-                C.append(cols[i])
-            elif np.isfinite(dd[k]) and np.isfinite(dd[k + 1]) and dd[k] * dd[k + 1] < 0 \
-                    and np.sign(dd[k]) == -np.sign(ra):
-                cand.append((cols[i], ss[k], ss[k + 1], np.sign(ra)))
-    if cand:
-        cc = np.array([c[0] for c in cand], dtype=int)
-        lo = np.array([c[1] for c in cand])
-        hi = np.array([c[2] for c in cand])
-        sg = np.array([c[3] for c in cand])
+    # every node interval of every trajectory at once (entries past a trajectory's end are NaN)
+    valid = np.arange(S.shape[0])[:, None] < fl.count[cols][None, :]
+    ra, rb, da, db = r[:-1], r[1:], drds[:-1], drds[1:]
+    with np.errstate(invalid="ignore"):
+        step = (valid[1:] & (S[1:] >= s_lo) & (S[:-1] <= s_hi) & np.isfinite(ra) & np.isfinite(rb)
+                & (ra != 0.0))
+        crosses = step & (np.sign(ra) != np.sign(rb))
+        # r keeps its sign at both ends but its slope turns toward zero inside: a candidate pair
+        dips = (step & ~crosses & np.isfinite(da) & np.isfinite(db) & (da * db < 0)
+                & (np.sign(da) == -np.sign(ra)))
+    i, k = np.nonzero(crosses.T)                 # trajectory by trajectory, down each one
+    A, B, C = list(S[k, i]), list(S[k + 1, i]), list(cols[i])
+    i, k = np.nonzero(dips.T)
+    if i.size:
+        cc, lo, hi, sg = cols[i], S[k, i], S[k + 1, i], np.sign(ra[k, i])
         fn = _residual_fn(td)
 
         def g(x):                                    # (sign(r at the ends) r, dr/ds)

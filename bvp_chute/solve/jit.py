@@ -21,6 +21,7 @@ first use (about 2-4 s; the benchmark script reports it separately).
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import math
 import os
 import signal
@@ -37,13 +38,12 @@ from .._generated import coefficients as gen_co
 from .._generated import topdown as gen_td
 from ..model import NU_M
 
-try:                                      # optional: the package works, more slowly, without it
-    import numba
-except ImportError:                       # pragma: no cover - exercised where numba is absent
-    numba = None
-
+#: optional: the package works, more slowly, without it; imported at the first compiled call (an
+#: import of numba costs some 0.15 s that a command without a census need not pay)
+numba = None
+_INSTALLED = importlib.util.find_spec("numba") is not None
 #: environment switch: BVP_CHUTE_JIT=0 runs the census in NumPy even where numba is installed
-ENABLED = numba is not None and os.environ.get("BVP_CHUTE_JIT", "1") != "0"
+ENABLED = _INSTALLED and os.environ.get("BVP_CHUTE_JIT", "1") != "0"
 
 
 def available() -> bool:
@@ -53,7 +53,7 @@ def available() -> bool:
 
 def why_not() -> str:
     """Why the compiled trajectories are not used ('' if they are)."""
-    if numba is None:
+    if not _INSTALLED:
         return "numba is not installed (pip install 'bvp_chute[fast]')"
     if not ENABLED:
         return "BVP_CHUTE_JIT=0"
@@ -77,7 +77,8 @@ _IR, _IMU = gen.PARAM_NAMES.index("r"), gen.PARAM_NAMES.index("mu")
 _IB0, _IB1, _IB2 = (gen.PARAM_NAMES.index(n) for n in gen.BULK_PARAM_NAMES)
 _COMPILED = False
 #: the functions compiled, callees first (their plain-Python definitions below are the source)
-_NAMES = ("_chi1", "_values_of", "_rates_of", "_rhs", "_step", "_finite", "_one", "_integrate", "_restep")
+_NAMES = ("_chi1", "_chi2", "_values_of", "_coefficients_of", "_rates_of", "_residual_of", "_rhs", "_step",
+          "_finite", "_one", "_integrate", "_restep", "_rhs_points", "_residual_points")
 
 
 def _chi1(cid, nu, z):
@@ -89,11 +90,23 @@ def _chi1(cid, nu, z):
     return _chi1_lun_savage(nu, z)
 
 
+def _chi2(cid, nu, z):
+    """chi and its first two nu-derivatives of the closure ``CLOSURES[cid]``."""
+    if cid == 0:
+        return _chi2_ma_ahmadi(nu, z)
+    if cid == 1:
+        return _chi2_carnahan_starling(nu, z)
+    return _chi2_lun_savage(nu, z)
+
+
 _values_of = gen_co.values_of
+_coefficients_of = gen_co.coefficients_of
 _rates_of = gen_td.rhs_topdown_of
-_chi1_ma_ahmadi = chi_ma_ahmadi.chi1
-_chi1_carnahan_starling = chi_carnahan_starling.chi1
-_chi1_lun_savage = chi_lun_savage.chi1
+_residual_of = gen_td.wall_residual_of
+_chi1_ma_ahmadi, _chi2_ma_ahmadi = chi_ma_ahmadi.chi1, chi_ma_ahmadi.chi2
+_chi1_carnahan_starling, _chi2_carnahan_starling = chi_carnahan_starling.chi1, chi_carnahan_starling.chi2
+_chi1_lun_savage, _chi2_lun_savage = chi_lun_savage.chi1, chi_lun_savage.chi2
+_GENERATED = tuple(f"_chi{k}_{c}" for c in CLOSURES for k in (1, 2))
 
 
 def cache_dir() -> Path:
@@ -101,7 +114,8 @@ def cache_dir() -> Path:
     it is compiled from (this module, the generated modules it calls) and of the numba version, so
     that regenerated code is never served from an old compilation (numba's own cache checks only
     the calling function's file).  Under $NUMBA_CACHE_DIR if set, else the user cache folder."""
-    h = hashlib.sha256(numba.__version__.encode())
+    import numba as nb
+    h = hashlib.sha256(nb.__version__.encode())
     for mod in (sys.modules[__name__], gen_co, gen_td, chi_ma_ahmadi, chi_carnahan_starling, chi_lun_savage):
         h.update(Path(mod.__file__).read_bytes())
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
@@ -112,15 +126,16 @@ def cache_dir() -> Path:
 def _compile():
     """Replace the plain-Python functions of ``_NAMES`` by numba dispatchers (compiled at first call,
     kept in :func:`cache_dir`)."""
-    global _COMPILED
+    global _COMPILED, numba
     if _COMPILED:
         return
+    import numba
     where = str(cache_dir())
     g = globals()
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = where          # read when each dispatcher's cache is set up, then restored
     try:
-        for name in ("_chi1_ma_ahmadi", "_chi1_carnahan_starling", "_chi1_lun_savage") + _NAMES:
+        for name in _GENERATED + _NAMES:
             g[name] = numba.njit(cache=True, error_model="numpy")(g[name])
     finally:
         numba.config.CACHE_DIR = old
@@ -184,6 +199,25 @@ def kernels(closure, limits):
     return integrate, restep
 
 
+def points(closure, limits):
+    """The compiled (rates, residual) at many points for the closure module ``closure``: ``rates(s, y, P)``
+    with s (n,) and y (n, 5) returns (n, 5), as :meth:`TopDown.rhs`; ``residual(s, phi, Qh, P)`` with
+    arrays (n,) returns r and dr/dphi, as :meth:`TopDown.residual` (phi clipped the same way)."""
+    if not ENABLED:
+        raise RuntimeError(f"compiled trajectories are not available: {why_not()}")
+    _compile()
+    cid = CLOSURES.index(closure.NAME)
+    L = tuple(float(v) for v in limits)
+
+    def rates(s, y, P):
+        return _interruptible(_rhs_points, s, y, P, cid, L)
+
+    def residual(s, phi, Qh, P):
+        return _interruptible(_residual_points, s, phi, Qh, P, cid, L)
+
+    return rates, residual
+
+
 def _rhs(s, y, P, cid, L, out):
     """The top-down rates at (s, y) into ``out``: ``rhs_topdown`` of the generated code at one point,
     phi clipped where the coefficients are evaluated as :meth:`TopDown.rhs` does."""
@@ -195,6 +229,31 @@ def _rhs(s, y, P, cid, L, out):
     r = _rates_of(s, (phi, y[1], y[2], y[3], y[4]), P, nu, z, c)
     for i in range(5):
         out[i] = r[i]
+
+
+def _rhs_points(s, y, P, cid, L):
+    """_rhs at every row of y (n, 5), s (n,)."""
+    n = s.shape[0]
+    out = np.empty((n, 5))
+    for k in range(n):
+        _rhs(s[k], y[k], P, cid, L, out[k])
+    return out
+
+
+def _residual_points(s, phi, Qh, P, cid, L):
+    """The wall residual r and dr/dphi at every point, phi clipped to [-L[0], L[0]] (TopDown.residual)."""
+    n = s.shape[0]
+    r = np.empty(n)
+    d = np.empty(n)
+    for k in range(n):
+        ph = min(max(phi[k], -L[0]), L[0])
+        nu = _NU_M / (1.0 + math.exp(-ph))
+        z = 1.0 / (1.0 + math.exp(ph))
+        chi, dchi, d2chi = _chi2(cid, nu, z)
+        v = _values_of(nu, z, P[_IR], P[_IMU], chi, dchi, P[_IB0], P[_IB1], P[_IB2])
+        c = _coefficients_of(nu, z, P[_IR], P[_IMU], dchi, d2chi, v, P[_IB0], P[_IB1], P[_IB2])
+        r[k], d[k] = _residual_of(s[k], ph, Qh[k], P, nu, z, c)
+    return r, d
 
 
 def _step(s, y, f, h, P, cid, L, K, ynew, tmp, last):
@@ -381,4 +440,4 @@ def _restep(s0, y0, f0, h, P, cid, L):
 
 
 
-__all__ = ["ENABLED", "available", "kernels", "why_not"]
+__all__ = ["ENABLED", "available", "kernels", "points", "why_not"]

@@ -93,7 +93,14 @@ class TopDown:
 
     # -- the generated functions, with phi clipped where the coefficients are evaluated -----
     def rhs(self, s, y):
-        """d/ds of the states y (5, m) at s (m,) (module docstring for the clip)."""
+        """d/ds of the states y (5, ...) at s (module docstring for the clip); compiled where
+        :attr:`compiled` (the same generated rates, :mod:`bvp_chute.solve.jit`)."""
+        if self.compiled and jit.available() and y.shape[0] == N_STATES:
+            shape = np.broadcast(s, y[0]).shape
+            ss = np.ascontiguousarray(np.broadcast_to(s, shape), dtype=float).reshape(-1)
+            yy = np.ascontiguousarray(np.broadcast_to(y, (N_STATES,) + shape).reshape(N_STATES, -1).T, dtype=float)
+            rates, _ = jit.points(self.closure, LIMITS)
+            return rates(ss, yy, self.p_tuple).T.reshape((N_STATES,) + shape)
         yc = y if np.all(np.abs(y[0]) <= PHI_CLIP) else np.concatenate(
             [np.clip(y[:1], -PHI_CLIP, PHI_CLIP), y[1:]])
         return gen_td.rhs_topdown(s, yc, self.p, self.closure)
@@ -116,7 +123,14 @@ class TopDown:
         return f
 
     def residual(self, s, phi, Qh):
-        """The wall residual r = N Qh - R(nu) of (50) with (49), over w; and dr/dphi."""
+        """The wall residual r = N Qh - R(nu) of (50) with (49), over w; and dr/dphi (compiled where
+        :attr:`compiled`)."""
+        if self.compiled and jit.available():
+            shape = np.broadcast(s, phi, Qh).shape
+            args = [np.ascontiguousarray(np.broadcast_to(v, shape), dtype=float).reshape(-1) for v in (s, phi, Qh)]
+            _, residual = jit.points(self.closure, LIMITS)
+            r, d = residual(*args, self.p_tuple)
+            return r.reshape(shape), d.reshape(shape)
         return gen_td.wall_residual(s, np.clip(phi, -PHI_CLIP, PHI_CLIP), Qh, self.p, self.closure)
 
     def w(self, s, phi):
