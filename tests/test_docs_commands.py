@@ -56,7 +56,7 @@ def skip(why):
 
 #: (doc, command) -> how it is checked, in the order the docs give them
 COMMANDS = {
-    ("README.md", 'python3 -m venv .venv && . .venv/bin/activate && pip install -e . && chute solve fig9 --out out'):
+    ("README.md", 'python3 -m venv .venv && . .venv/bin/activate && pip install -e ".[fast]" && chute solve fig9 --out out'):
         skip("makes a virtual environment and installs the package: what CI does before the suite; its chute "
              "solve fig9 is test_cli.py's and test_cli_runs.py's first command"),
     ("README.md", 'python3 -m venv .venv && . .venv/bin/activate && pip install -e ".[test]" && python -m pytest'):

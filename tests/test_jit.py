@@ -69,7 +69,9 @@ def test_compiled_rates_are_the_generated_rates(closure, reading, cg):
         got[:, k] = out
     ok = np.isfinite(want)
     assert np.array_equal(ok, np.isfinite(got)) and ok.mean() > 0.9
-    assert np.all(np.abs(got - want)[ok] <= 1e-13 * np.maximum(np.abs(want), 1e-300)[ok])
+    # nu and z come from one exponential here and from scipy's expit there (an ulp apart), and a rate's
+    # relative condition number in phi reaches ~100 where its terms cancel: 1.3e-13 is the worst seen
+    assert np.all(np.abs(got - want)[ok] <= 1e-12 * np.maximum(np.abs(want), 1e-300)[ok])
 
 
 @needs_jit
@@ -105,7 +107,7 @@ def test_compiled_flights_are_the_numpy_flights(name, changes):
     1e-11) on every trajectory, hot and cold, and the same trajectories reach each stop.  The step
     sequences need not coincide (an accept/reject decision near its threshold can go either way in
     the last bit, and then the nodes differ), so where a trajectory blows up its end -- the first
-    node beyond the blow-up threshold -- agrees only to a step: 1e-3 in s; where it reaches the end
+    node beyond the blow-up threshold -- agrees only to a step; where it reaches the end
     of the window, exactly."""
     a_td, b_td = _td(name, True, **changes), _td(name, False, **changes)
     w = np.geomspace(1e-4, 1e4, 49)
@@ -120,7 +122,10 @@ def test_compiled_flights_are_the_numpy_flights(name, changes):
     assert np.all(np.abs(a.at_stop - b.at_stop)[both] <= 1e-10 * scale[both])
     full = b.end == s_end
     assert np.array_equal(a.end == s_end, full)
-    assert np.allclose(a.end[~full], b.end[~full], rtol=0, atol=1e-3)
+    # a blow-up is where the first node beyond the threshold falls: the two agree to the longer of
+    # their last steps there
+    last = np.array([max(x.s[x.count[k] - 1, k] - x.s[x.count[k] - 2, k] for x in (a, b)) for k in range(w.size)])
+    assert np.all(np.abs(a.end - b.end)[~full] <= last[~full])
     cols = np.arange(w.size)
     s_at = np.minimum(np.full(w.size, stops[1] + 0.123), b.end)
     ra, rb = restep(a_td, b, cols, s_at), restep(b_td, b, cols, s_at)

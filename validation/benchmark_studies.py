@@ -57,6 +57,11 @@ census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)          # imports and 
 t = time.perf_counter()
 c = census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)
 one = time.perf_counter() - t
+import sys
+from bvp_chute.solve import jit
+if "--no-fifteen" in sys.argv:
+    print(json.dumps({"scene_s": one, "points": int(len(c.curve["holdup"])), "compiled": jit.available()}))
+    raise SystemExit
 t = time.perf_counter()
 flowing = 0
 for a in range(16, 31):
@@ -64,7 +69,7 @@ for a in range(16, 31):
     flowing += int(sum(ca.curve["class"] == "flowing")) if len(ca.curve["holdup"]) else 0
 fifteen = time.perf_counter() - t
 print(json.dumps({"scene_s": one, "points": int(len(c.curve["holdup"])), "folds": [f.holdup for f in c.folds],
-                  "fifteen_s": fifteen, "fifteen_flowing_points": flowing}))
+                  "fifteen_s": fifteen, "fifteen_flowing_points": flowing, "compiled": jit.available()}))
 '''
 SINGLE = '''
 import time, warnings, json
@@ -78,8 +83,8 @@ print(json.dumps({"per_solve_s": (time.perf_counter() - t) / 20, "slip": s.slip_
 '''
 
 
-def run(cmd, checkout: Path, cwd: Path, timeout=7200):
-    env = {**os.environ, "PYTHONPATH": str(checkout), "PYTHONWARNINGS": "ignore"}
+def run(cmd, checkout: Path, cwd: Path, timeout=7200, extra_env=None):
+    env = {**os.environ, "PYTHONPATH": str(checkout), "PYTHONWARNINGS": "ignore", **(extra_env or {})}
     t = time.perf_counter()
     p = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
     return time.perf_counter() - t, p
@@ -147,9 +152,18 @@ def main(argv=None):
         if "census" in only:
             dt, p = run([py, "-c", CENSUS], HERE, tmp)
             lib = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else p.stderr[-500:]
-            cur, _ = run([py, "-m", "bvp_chute", "census", "fig9", "--holdup", "0.1:20", "--out", "cen"], HERE, tmp)
-            base_all, _ = run([py, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", "all"], sides["baseline"], tmp)
-            res["census"] = dict(library=lib, cli_census_s=cur, baseline_solve_all_s=base_all,
+            # the same census in NumPy (the compiled trajectories off), in the same run
+            dt, p = run([py, "-c", CENSUS, "--no-fifteen"], HERE, tmp, extra_env={"BVP_CHUTE_JIT": "0"})
+            lib_np = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else p.stderr[-500:]
+            # end to end, three of each, alternating; the medians
+            cur, base_all = [], []
+            for k in range(3):
+                cur.append(run([py, "-m", "bvp_chute", "census", "fig9", "--holdup", "0.1:20", "--out", f"cen{k}"],
+                               HERE, tmp)[0])
+                base_all.append(run([py, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", f"all{k}"],
+                                    sides["baseline"], tmp)[0])
+            cur, base_all = sorted(cur)[1], sorted(base_all)[1]
+            res["census"] = dict(library=lib, library_numpy=lib_np, cli_census_s=cur, baseline_solve_all_s=base_all,
                                  ratio=base_all / cur)
             print("census", res["census"], flush=True)
         if "existence" in only:
@@ -203,7 +217,8 @@ def main(argv=None):
              f"{cz['ratio']:.2f}x | end to end; in the library the census of the scene takes "
              f"{cz['library']['scene_s']:.2f} s ({cz['library']['points']} states, folds at "
              + ", ".join(f"{x:.8g}" for x in cz['library']['folds']) + "); 15 angles (16-30 deg), each angle's whole "
-             f"solution set: {cz['library']['fifteen_s']:.1f} s |", "",
+             f"solution set: {cz['library']['fifteen_s']:.1f} s; medians of three runs each |", "",
+             _compiled_line(cz), "",
              "Failing solves (s, status):", "", "| scene | baseline | current |", "|---|---|---|"]
     for k in f["current"]:
         b, c = f["baseline"][k], f["current"][k]
@@ -212,6 +227,19 @@ def main(argv=None):
         lines += ["", "Cells whose counts differ (baseline, current): " + "; ".join(map(str, e["differing_cells"]))]
     (outdir / "benchmark_studies.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def _compiled_line(cz) -> str:
+    """The compiled trajectories against NumPy, the same census in the same run."""
+    lib, lnp = cz.get("library"), cz.get("library_numpy")
+    if not (isinstance(lib, dict) and isinstance(lnp, dict)):
+        return "The census in NumPy (BVP_CHUTE_JIT=0) was not measured in this run."
+    if not lib.get("compiled"):
+        return "The compiled trajectories were not available in this run (numba not installed)."
+    return (f"The census of figure 9's scene with the compiled trajectories (bvp_chute.solve.jit) takes "
+            f"{lib['scene_s']:.3f} s, in NumPy (BVP_CHUTE_JIT=0) {lnp['scene_s']:.3f} s: "
+            f"{lnp['scene_s'] / lib['scene_s']:.1f}x, the same {lib['points']} points "
+            f"({'same count' if lib['points'] == lnp['points'] else 'counts differ: ' + str(lnp['points'])}).")
 
 
 def part_b_angles(lines):

@@ -77,7 +77,7 @@ _IR, _IMU = gen.PARAM_NAMES.index("r"), gen.PARAM_NAMES.index("mu")
 _IB0, _IB1, _IB2 = (gen.PARAM_NAMES.index(n) for n in gen.BULK_PARAM_NAMES)
 _COMPILED = False
 #: the functions compiled, callees first (their plain-Python definitions below are the source)
-_NAMES = ("_chi1", "_chi2", "_values_of", "_coefficients_of", "_rates_of", "_residual_of", "_rhs", "_step",
+_NAMES = ("_nu_z", "_chi1", "_chi2", "_values_of", "_coefficients_of", "_rates_of", "_residual_of", "_rhs", "_step",
           "_finite", "_one", "_integrate", "_restep", "_rhs_points", "_residual_points")
 
 
@@ -222,13 +222,21 @@ def _rhs(s, y, P, cid, L, out):
     """The top-down rates at (s, y) into ``out``: ``rhs_topdown`` of the generated code at one point,
     phi clipped where the coefficients are evaluated as :meth:`TopDown.rhs` does."""
     phi = min(max(y[0], -L[0]), L[0])
-    nu = _NU_M / (1.0 + math.exp(-phi))
-    z = 1.0 / (1.0 + math.exp(phi))
+    nu, z = _nu_z(phi)
     chi, dchi = _chi1(cid, nu, z)
     c = _values_of(nu, z, P[_IR], P[_IMU], chi, dchi, P[_IB0], P[_IB1], P[_IB2])
     r = _rates_of(s, (phi, y[1], y[2], y[3], y[4]), P, nu, z, c)
     for i in range(5):
         out[i] = r[i]
+
+
+def _nu_z(phi):
+    """nu = nu_m expit(phi) and z = 1 - nu/nu_m = expit(-phi) from one exponential (of -|phi|, so that
+    neither overflows)."""
+    e = math.exp(-abs(phi))
+    if phi >= 0.0:
+        return _NU_M / (1.0 + e), e / (1.0 + e)
+    return _NU_M * e / (1.0 + e), 1.0 / (1.0 + e)
 
 
 def _rhs_points(s, y, P, cid, L):
@@ -247,8 +255,7 @@ def _residual_points(s, phi, Qh, P, cid, L):
     d = np.empty(n)
     for k in range(n):
         ph = min(max(phi[k], -L[0]), L[0])
-        nu = _NU_M / (1.0 + math.exp(-ph))
-        z = 1.0 / (1.0 + math.exp(ph))
+        nu, z = _nu_z(ph)
         chi, dchi, d2chi = _chi2(cid, nu, z)
         v = _values_of(nu, z, P[_IR], P[_IMU], chi, dchi, P[_IB0], P[_IB1], P[_IB2])
         c = _coefficients_of(nu, z, P[_IR], P[_IMU], dchi, d2chi, v, P[_IB0], P[_IB1], P[_IB2])
