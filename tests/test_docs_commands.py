@@ -92,9 +92,10 @@ COMMANDS = {
     ("README.md", "chute reproduce fig10 --out rep"):
         slow("every reading's states of figure 10; test_reproduce.py checks the groups"),
     ("README.md", "chute reproduce lattice --out validation/results --jobs 2"):
-        skip("about 15-19 h on two cores; test_lattice.py checks the merging, the pruning, the ranking and a rerun"),
+        skip("22 min on two cores (validation/results/lattice.md); test_lattice.py checks the merging, the pruning, "
+             "the ranking and a rerun"),
     ("README.md", "chute reproduce lattice --reduced --out validation/results --jobs 2"):
-        skip("about 90 min on two cores (beside other jobs) (validation/results/lattice.md); test_lattice.py checks it in small"),
+        skip("writes into validation/results (the committed whole lattice); test_lattice.py checks it in small"),
     ("README.md", "chute reproduce lattice --reduced --numbers meannu_fig9,meannu_fig10 --out lat --jobs 2"):
         slow("192 models of figures 9-10; test_lattice.py checks merging, pruning, ranking and a rerun fast"),
     ("README.md", "chute reproduce all --out validation --jobs 2"):

@@ -96,6 +96,20 @@ def test_compiled_residual_is_the_generated_residual(closure, reading):
         assert np.all(np.abs(x - y)[ok] <= 1e-12 * np.maximum(np.abs(y), 1e-3)[ok])
 
 
+@needs_jit
+@pytest.mark.parametrize("closure", sorted(RADIAL_DISTRIBUTIONS))
+def test_compiled_temperature_is_the_numpy_temperature(closure):
+    """w = (N/G)^(1/2) from the compiled G against the generated coefficients, dilute to packed."""
+    model = replace(ModelOptions.preset("derived"), radial_distribution=closure)
+    a, b = _td("fig9", True, model=model), _td("fig9", False, model=model)
+    phi = np.linspace(-45.0, 45.0, 301).reshape(7, 43)
+    s = np.linspace(-20.0, 3.0, 43)
+    with np.errstate(all="ignore"):
+        wa, wb = a.w(s, phi), b.w(s, phi)
+    assert wa.shape == wb.shape == phi.shape
+    assert np.all(np.abs(wa - wb) <= 1e-13 * np.abs(wb))
+
+
 CASES = [("fig9", {}), ("fig3_s0.4", {}), ("fig11_alpha18", {}), ("fig9", {"alpha_deg": 23.5}),
          ("fig5", {})]
 

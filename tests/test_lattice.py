@@ -134,3 +134,20 @@ def test_the_minimum_holdup_case_excludes_no_state_the_census_finds():
     assert found and found[0].slip_velocity == pytest.approx(1.868, rel=1e-3)   # holdup 3.282
     assert not b.excludes(sc.holdup), f"the bound excludes holdup {sc.holdup} (m_min {b.min_holdup:.4g})"
     assert b.case == "wall_mixed" and b.wall_supply_range[0] < 0 < b.wall_supply_range[1]
+
+
+def test_switch_effects_count_verdicts_that_differ_between_pairs_differing_in_one_switch():
+    """A synthetic lattice of two switches: verdicts depend on the first only; the second is reported
+    as changing nothing, the first with every pair counted."""
+    from bvp_chute.reproduce import lattice as L
+    a, b = list(L.AXES)[:2]
+    va, vb = L.AXES[a][:2], L.AXES[b][:2]
+    base = L.combinations()[0]
+    combos = [dict(base, **{a: x, b: y}) for x in va for y in vb]
+    amb = {k: L.AMBIGUITIES[k][0][0] for k in L.AMBIGUITIES}
+    rows = [{"combo": i, **c, **amb, "number": n, "verdict": "agrees" if c[a] == va[1] else "disagrees"}
+            for i, c in enumerate(combos) for n in ("meannu_fig9", "meannu_fig10")]
+    eff = {k: (d, n, g) for k, d, n, g in L.switch_effects(rows, combos)}
+    assert eff[a] == (4, 4, 4)          # two pairs (one per value of b) x two numbers, each flips
+    assert eff[b] == (0, 4, 0)
+    assert set(eff) == {a, b}           # the other switches have no pairs here

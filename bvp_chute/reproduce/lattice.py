@@ -92,8 +92,9 @@ PRUNING_CASES = ("no_flow_dissipative", "no_flow_productive")
 #: The reduced lattice (``--reduced``): three switches held at one value, with why.  Only the first
 #: is exact for the numbers: the top-down core (phi, K) and the wall residual do not contain the shear
 #: rate, so nu, H, w and K_w are the same under (54), and only the velocity (and through it the plug
-#: class) can differ.  The other two are held to make the lattice fit a session (the full one, 768
-#: combinations, about 9200 distinct models: some 15-19 h on 2 cores at the 8-10 models a minute measured).
+#: class) can differ.  The other two were held to make the lattice fit a session before the census
+#: ran compiled; the whole lattice (768 combinations, 9216 distinct models) now takes 22 min on 2
+#: cores, and there none of the three changes any verdict (``switch_effects``).
 REDUCED = {
     "shear_rate": ("eq38", "the stated numbers read nu, H, w and K_w, which (54) does not change (it drops F0 "
                            "from du/deta only); it can change a state's class only through the plug rule's "
@@ -354,6 +355,36 @@ def flips(rows, combos, base: dict) -> list:
     return out
 
 
+def switch_effects(rows, combos) -> list:
+    """Each switch's effect over the whole lattice: for every pair of combinations that differ in that
+    switch alone, and every ambiguity choice and stated number, whether the verdict differs.  Returns
+    [(switch, verdicts that differ, verdicts compared, agreements gained or lost)], in ``AXES`` order;
+    a switch with no pairs (held) is left out."""
+    idx = {tuple(c.items()): i for i, c in enumerate(combos)}
+    verdict = {(r["combo"], r["number"], tuple(r[a] for a in AMBIGUITIES)): r["verdict"] for r in rows}
+    keys_of = {}
+    for (i, n, amb) in verdict:
+        keys_of.setdefault(i, []).append((n, amb))
+    out = []
+    for k, vals in AXES.items():
+        differ = compared = changed_agree = 0
+        for i, c in enumerate(combos):
+            if c[k] != vals[0]:
+                continue
+            for v in vals[1:]:
+                j = idx.get(tuple(dict(c, **{k: v}).items()))
+                if j is None:
+                    continue
+                for n, amb in keys_of[i]:
+                    a, b = verdict[(i, n, amb)], verdict[(j, n, amb)]
+                    compared += 1
+                    differ += a != b
+                    changed_agree += (a == "agrees") != (b == "agrees")
+        if compared:
+            out.append((k, differ, compared, changed_agree))
+    return out
+
+
 # -- output ----------------------------------------------------------------------------------------
 def _project(c: dict, fixed: dict) -> dict:
     return {k: fixed.get(k, v) for k, v in c.items()}
@@ -474,6 +505,19 @@ def summary_markdown(res: dict) -> list:
         base = fl[0][2]
         lines.append(f"Each switch flipped alone from `{name}` (caption's ambiguities; {base} agree at the base): "
                      + "; ".join(f"{k}={v}: {c - base:+d}" for k, v, c, _ in fl[1:]) + ".")
+        lines.append("")
+    eff = switch_effects(rows, combos)
+    if eff:
+        lines.append("Each switch over the whole lattice (every pair of combinations that differ in it alone, at "
+                     "every ambiguity choice and stated number: verdicts that differ / verdicts compared; "
+                     "agreements gained or lost): "
+                     + "; ".join(f"{k}: {d}/{c} ({g})" for k, d, c, g in eff) + ".")
+        inert = [k for k, d, _, _ in eff if d == 0]
+        if inert:
+            lines.append("")
+            lines.append(f"{', '.join(inert)} change{'s' if len(inert) == 1 else ''} no verdict anywhere in the "
+                         "lattice: for the stated numbers " + ("it is" if len(inert) == 1 else "they are")
+                         + " irrelevant (computed, not assumed).")
         lines.append("")
     lines.append("Per stated number, over the combinations at their best ambiguity choice (disagrees, proved: the "
                  "census finds no flowing state where the paper draws one):")

@@ -75,10 +75,12 @@ _NU_M = float(NU_M)
 #: where r, mu and the bulk switches sit in the parameter vector (as ``values_at_phi`` reads them)
 _IR, _IMU = gen.PARAM_NAMES.index("r"), gen.PARAM_NAMES.index("mu")
 _IB0, _IB1, _IB2 = (gen.PARAM_NAMES.index(n) for n in gen.BULK_PARAM_NAMES)
+#: where G = nu F0 sits among the values (``VALUE_NAMES``)
+_IG = gen.VALUE_NAMES.index("G")
 _COMPILED = False
 #: the functions compiled, callees first (their plain-Python definitions below are the source)
 _NAMES = ("_nu_z", "_chi1", "_chi2", "_values_of", "_coefficients_of", "_rates_of", "_residual_of", "_rhs", "_step",
-          "_finite", "_one", "_integrate", "_restep", "_rhs_points", "_residual_points")
+          "_finite", "_one", "_integrate", "_restep", "_rhs_points", "_residual_points", "_G_points")
 
 
 def _chi1(cid, nu, z):
@@ -200,9 +202,10 @@ def kernels(closure, limits):
 
 
 def points(closure, limits):
-    """The compiled (rates, residual) at many points for the closure module ``closure``: ``rates(s, y, P)``
-    with s (n,) and y (n, 5) returns (n, 5), as :meth:`TopDown.rhs`; ``residual(s, phi, Qh, P)`` with
-    arrays (n,) returns r and dr/dphi, as :meth:`TopDown.residual` (phi clipped the same way)."""
+    """The compiled (rates, residual, G) at many points for the closure module ``closure``: ``rates(s, y,
+    P)`` with s (n,) and y (n, 5) returns (n, 5), as :meth:`TopDown.rhs`; ``residual(s, phi, Qh, P)``
+    with arrays (n,) returns r and dr/dphi, as :meth:`TopDown.residual`; ``G(phi, P)`` returns
+    G = nu F0 (phi clipped the same way in all three)."""
     if not ENABLED:
         raise RuntimeError(f"compiled trajectories are not available: {why_not()}")
     _compile()
@@ -215,7 +218,10 @@ def points(closure, limits):
     def residual(s, phi, Qh, P):
         return _interruptible(_residual_points, s, phi, Qh, P, cid, L)
 
-    return rates, residual
+    def G(phi, P):
+        return _interruptible(_G_points, phi, P, cid, L)
+
+    return rates, residual, G
 
 
 def _rhs(s, y, P, cid, L, out):
@@ -245,6 +251,17 @@ def _rhs_points(s, y, P, cid, L):
     out = np.empty((n, 5))
     for k in range(n):
         _rhs(s[k], y[k], P, cid, L, out[k])
+    return out
+
+
+def _G_points(phi, P, cid, L):
+    """G = nu F0 at every phi, clipped to [-L[0], L[0]] (TopDown.w)."""
+    n = phi.shape[0]
+    out = np.empty(n)
+    for k in range(n):
+        nu, z = _nu_z(min(max(phi[k], -L[0]), L[0]))
+        chi, dchi = _chi1(cid, nu, z)
+        out[k] = _values_of(nu, z, P[_IR], P[_IMU], chi, dchi, P[_IB0], P[_IB1], P[_IB2])[_IG]
     return out
 
 

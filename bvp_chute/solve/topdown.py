@@ -68,6 +68,14 @@ _EXPONENT = 1.0 / (DOP853.error_estimator_order + 1)
 N_STATES = 5
 
 
+def _flat(v, shape=None) -> np.ndarray:
+    """v as a contiguous 1-D float array (broadcast to ``shape`` first, where it is not that shape)."""
+    v = np.asarray(v, dtype=float)
+    if shape is not None and v.shape != shape:
+        v = np.broadcast_to(v, shape)
+    return np.ascontiguousarray(v).reshape(-1)
+
+
 class TopDown:
     """The top-down system of one scene: parameters, closure, start and wall residual.
 
@@ -97,10 +105,10 @@ class TopDown:
         :attr:`compiled` (the same generated rates, :mod:`bvp_chute.solve.jit`)."""
         if self.compiled and jit.available() and y.shape[0] == N_STATES:
             shape = np.broadcast(s, y[0]).shape
-            ss = np.ascontiguousarray(np.broadcast_to(s, shape), dtype=float).reshape(-1)
-            yy = np.ascontiguousarray(np.broadcast_to(y, (N_STATES,) + shape).reshape(N_STATES, -1).T, dtype=float)
-            rates, _ = jit.points(self.closure, LIMITS)
-            return rates(ss, yy, self.p_tuple).T.reshape((N_STATES,) + shape)
+            ss = _flat(s, shape)
+            yy = np.ascontiguousarray((y if y.shape[1:] == shape else np.broadcast_to(y, (N_STATES,) + shape))
+                                      .reshape(N_STATES, -1).T, dtype=float)
+            return jit.points(self.closure, LIMITS)[0](ss, yy, self.p_tuple).T.reshape((N_STATES,) + shape)
         yc = y if np.all(np.abs(y[0]) <= PHI_CLIP) else np.concatenate(
             [np.clip(y[:1], -PHI_CLIP, PHI_CLIP), y[1:]])
         return gen_td.rhs_topdown(s, yc, self.p, self.closure)
@@ -127,16 +135,18 @@ class TopDown:
         :attr:`compiled`)."""
         if self.compiled and jit.available():
             shape = np.broadcast(s, phi, Qh).shape
-            args = [np.ascontiguousarray(np.broadcast_to(v, shape), dtype=float).reshape(-1) for v in (s, phi, Qh)]
-            _, residual = jit.points(self.closure, LIMITS)
-            r, d = residual(*args, self.p_tuple)
+            r, d = jit.points(self.closure, LIMITS)[1](*(_flat(v, shape) for v in (s, phi, Qh)), self.p_tuple)
             return r.reshape(shape), d.reshape(shape)
         return gen_td.wall_residual(s, np.clip(phi, -PHI_CLIP, PHI_CLIP), Qh, self.p, self.closure)
 
     def w(self, s, phi):
-        """w = (N/G(nu))^(1/2), (30)."""
-        c = self.problem.coefficients(np.clip(phi, -PHI_CLIP, PHI_CLIP))[2]
-        return np.sqrt(np.exp(s) / c["G"])
+        """w = (N/G(nu))^(1/2), (30) (G compiled where :attr:`compiled`)."""
+        if self.compiled and jit.available():
+            phi = np.asarray(phi, dtype=float)
+            G = jit.points(self.closure, LIMITS)[2](_flat(phi), self.p_tuple).reshape(phi.shape)
+        else:
+            G = self.problem.coefficients(np.clip(phi, -PHI_CLIP, PHI_CLIP))[2]["G"]
+        return np.sqrt(np.exp(s) / G)
 
     def slip(self, s, phi):
         """u_w of (49) at a wall state (s = ln N_w, phi)."""
