@@ -15,6 +15,9 @@ What is written (``python -m symbolic generate``):
 ``chi_<name>.py``
     One per radial distribution of :mod:`symbolic.closures`: ``chi0``, ``chi1``, ``chi2``
     return chi and its first 0, 1, 2 nu-derivatives.
+``closure_index.py``
+    ``chi1`` and ``chi2`` of every closure in one module, selected by an index (scalars): what
+    the compiled census (``bvp_chute.solve.jit``) calls, so that a new closure needs no edit there.
 ``topdown.py``
     The top-down (census) system of :mod:`symbolic.topdown`: the model in s = ln N integrated from
     the free surface down, holdup-free; the Jacobian of its core, the wall residual and the
@@ -95,6 +98,10 @@ def _files(names):
 
 def input_hash(module: str) -> str:
     """The expected INPUT_HASH of the generated module ``module`` (e.g. "system", "chi_lun_savage")."""
+    if module == "closure_index":
+        parts = [_tree_digest(inspect.getsource(cl.expr)) + cl.source.encode() for cl in Cl.RADIAL_DISTRIBUTIONS.values()]
+        return _digest(module, parts + [str(NU_M).encode(), _tree_digest((HERE / "codegen.py").read_text()),
+                                        " ".join(Cl.RADIAL_DISTRIBUTIONS).encode()])
     if module.startswith("chi_"):
         cl = Cl.RADIAL_DISTRIBUTIONS[module[len("chi_"):]]
         parts = [_tree_digest(inspect.getsource(cl.expr)), cl.source.encode(), str(NU_M).encode(),
@@ -113,7 +120,8 @@ def banner(module: str, what: str) -> str:
 
 def module_names() -> list[str]:
     """The generated modules, without ``.py``."""
-    return ["__init__", "wall", "coefficients", "system", "topdown"] + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS]
+    return (["__init__", "wall", "coefficients", "system", "topdown", "closure_index"]
+            + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS])
 
 
 _HASH_LINE = re.compile(r"^# INPUT_HASH: ([0-9a-f]{64})$", re.M)
@@ -350,6 +358,17 @@ def _phi_function(signature, doc, exprs, given):
     return "\n".join(lines) + "\n"
 
 
+def _point_of(signature, doc, exprs, unpacks):
+    """The lines of an arithmetic-only point function: ``def signature``, its docstring, the unpacking of
+    each (names, source) of ``unpacks`` that ``exprs`` need, the CSE'd temporaries, a tuple returned."""
+    needed = _needed(exprs)
+    lines = [f"def {signature}:", f'    """{doc}"""']
+    for names, source in unpacks:
+        lines += _unpack(names, needed, source)
+    tmp, outs = _block(exprs)
+    return lines + tmp + [f"    return ({', '.join(outs)},)"]
+
+
 def _point_rhs(name, states, exprs, doc):
     """A rate function as two: ``<name>_of(s, y, p, nu, z, c)``, the rates as a tuple from the states y,
     the parameters p, nu, z and the coefficient values c (order ``VALUE_NAMES``) given -- arithmetic
@@ -360,15 +379,10 @@ def _point_rhs(name, states, exprs, doc):
     needed = _needed(flat)
     if set(needed) & (set(S.COEFFICIENT_NAMES) - set(S.VALUE_NAMES)):
         raise ValueError(f"{name}: a point function takes the coefficient values only")
-    lines = [f"def {name}_of(s, y, p, nu, z, c):",
-             f'    """The rates of ``{name}`` as a tuple of {k}, from nu, z and the coefficient values c given\n'
-             '    (order ``VALUE_NAMES``); arithmetic only: y, p, c may be tuples of scalars or of arrays."""']
-    lines += _unpack(states, needed, "y")
-    lines += _unpack(S.PARAM_NAMES, needed, "p")
-    lines += _unpack(S.VALUE_NAMES, needed, "c")
-    tmp, outs = _block(flat)
-    lines += tmp
-    lines.append(f"    return ({', '.join(outs)},)")
+    lines = _point_of(f"{name}_of(s, y, p, nu, z, c)",
+                      f"The rates of ``{name}`` as a tuple of {k}, from nu, z and the coefficient values c given\n"
+                      "    (order ``VALUE_NAMES``); arithmetic only: y, p, c may be tuples of scalars or of arrays.",
+                      flat, [(states, "y"), (S.PARAM_NAMES, "p"), (S.VALUE_NAMES, "c")])
     lines += ["", "", f"def {name}(s, y, p, closure):", f'    """{doc}"""',
               "    nu, z, c = values_at_phi(y[0], p, closure)",
               "    shape = numpy.broadcast(s, y[0]).shape",
@@ -382,15 +396,10 @@ def _point_residual(name, exprs, doc):
     """A function of a wall state (s, phi, Qh) as two, like :func:`_point_rhs`: ``<name>_of(s, phi, Qh,
     p, nu, z, c)`` with all the coefficients c given (order ``COEFFICIENT_NAMES``), arithmetic only,
     and ``<name>(s, phi, Qh, p, closure)``, which evaluates them and calls it."""
-    needed = _needed(exprs)
-    lines = [f"def {name}_of(s, phi, Qh, p, nu, z, c):",
-             f'    """``{name}`` from nu, z and the coefficients c given (order ``COEFFICIENT_NAMES``);\n'
-             '    arithmetic only: scalars or arrays."""']
-    lines += _unpack(S.PARAM_NAMES, needed, "p")
-    lines += _unpack(S.COEFFICIENT_NAMES, needed, "c")
-    tmp, outs = _block(exprs)
-    lines += tmp
-    lines.append(f"    return ({', '.join(outs)},)")
+    lines = _point_of(f"{name}_of(s, phi, Qh, p, nu, z, c)",
+                      f"``{name}`` from nu, z and the coefficients c given (order ``COEFFICIENT_NAMES``);\n"
+                      "    arithmetic only: scalars or arrays.",
+                      exprs, [(S.PARAM_NAMES, "p"), (S.COEFFICIENT_NAMES, "c")])
     lines += ["", "", f"def {name}(s, phi, Qh, p, closure):", f'    """{doc}"""',
               "    nu, z, c = coefficients_at_phi(phi, p, closure)",
               f"    return {name}_of(s, phi, Qh, p, nu, z, c)"]
@@ -544,6 +553,34 @@ def chi_module(name: str) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
+def closure_index_module() -> str:
+    """Every registered closure's chi1 and chi2 in one module, selected by the closure's index in
+    ``NAMES``: the bodies of the ``chi_<name>`` modules' functions, each under an ``if`` on the index
+    (scalars only), so that code choosing the closure by a number at run time calls no other module
+    (the compiled census compiles this as it is)."""
+    names = list(Cl.RADIAL_DISTRIBUTIONS)
+    what = ("chi1 and chi2 of every radial distribution of symbolic/closures.py, selected by its index k in\n"
+            "NAMES (the same expressions as the chi_<name> modules); scalars only: a Python if on k.")
+    lines = [f"NAMES = {tuple(names)!r}", "", ""]
+    for k in (1, 2):
+        what_k = "chi, dchi/dnu" + ("" if k == 1 else ", d2chi/dnu2")
+        lines += [f"def chi{k}(k, nu, z):", f'    """{what_k} of the closure NAMES[k] at (nu, z) (scalars)."""']
+        for i, name in enumerate(names):
+            exprs = Cl.chi_derivatives(name)[:k + 1]
+            tmp, outs = _block(exprs, prefix="c", indent="        ")
+            last = i == len(names) - 1
+            if not last:
+                lines.append(f"    if k == {i}:")
+                lines += tmp + [f"        return ({', '.join(outs)},)"]
+            else:
+                lines.append(f"    # k == {i} ({name}): the last")
+                lines += [ln[4:] for ln in tmp] + [f"    return ({', '.join(outs)},)"]
+        lines += ["", ""]
+    body = "\n".join(lines).rstrip() + "\n"
+    head = [banner("closure_index", what)] + (["import numpy", ""] if "numpy." in body else [])
+    return "\n".join(head) + "\n" + body
+
+
 def wall_module() -> str:
     """wall_constants (45), (46), (48); slip (49) and energy_flux (50) as derived."""
     inputs, outputs = S.wall_constants()
@@ -636,6 +673,8 @@ def module_text(name: str) -> str:
         return system_module()
     if name == "topdown":
         return topdown_module()
+    if name == "closure_index":
+        return closure_index_module()
     return chi_module(name[len("chi_"):])
 
 

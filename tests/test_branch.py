@@ -94,8 +94,9 @@ def test_chute_branch_writes_csv_and_plot(tmp_path):
 
 @pytest.mark.slow          # 4 s: a 24-start search (searches on figure 9 run fast in test_budgets.py, test_reproduce.py)
 def test_multiplicity_search_finds_three_states_for_figure_11():
-    """Figure 11's parameters at alpha = 17 deg, holdup 10, printed reading: three distinct
-    converged states, two of them flows; the fastest has u_w < 0 and is nonphysical."""
+    """Figure 11's parameters at alpha = 17 deg, holdup 10, printed_wall reading: three distinct
+    converged states: the slowest a near-packed column (59 % of its holdup within 1 % of nu_m), one
+    flow, and the fastest with u_w < 0, nonphysical."""
     from bvp_chute.studies.multiplicity import find_all
     sc = BUILTIN["fig11_alpha17"].with_(height=None, holdup=10.0, model=PRINTED)
     sols = find_all(sc)
@@ -103,7 +104,8 @@ def test_multiplicity_search_finds_three_states_for_figure_11():
     by_flow = sorted(sols, key=lambda s: s.state.flow_rate)
     flows = [s.state.flow_rate for s in by_flow]
     assert flows[0] * 2 < flows[1] and flows[1] * 2 < flows[2]      # far apart: not one state twice
-    assert [s.verdict for s in by_flow] == ["flowing", "flowing", "nonphysical"]
+    assert [s.verdict for s in by_flow] == ["near_packed", "flowing", "nonphysical"]
+    assert by_flow[0].admissibility.near_packed_shares[1e-2] == pytest.approx(0.588, abs=0.01)
     assert by_flow[2].state.slip_velocity < 0 and not by_flow[2].success
     assert math.isnan(by_flow[2].slip_velocity)                      # no flow numbers on a rejected state
     for s in sols:

@@ -323,11 +323,13 @@ def test_a_height_state_by_the_edge_of_a_blow_up_is_found():
     """Figure 3's walls at s_hat = 0.2, printed, H(1e-2) = 16 (17 s; validation/census_vs_starts.py runs
     it with every other set): the flowing state the multi-start search reaches (holdup 8.14369, slip
     0.745977) lies on a curve that leaves the holdup window through the edge of a blow-up, steep in
-    w_top; the range census follows the curve there and the height census finds the state."""
+    w_top; the range census follows the curve there and the height census finds the state.  It is a
+    near-packed column (79 % of its holdup within 1 % of nu_m), not a flow: the starts' "flowing"
+    predates that class."""
     c = census(_scene("fig3_s0.2", "printed_wall"), options=FAST)
-    flows = [st for st in c.states if st.verdict == "flowing"]
-    assert len(flows) == 1 and flows[0].slip_velocity == pytest.approx(0.7459770678, rel=1e-6)
-    assert flows[0].holdup == pytest.approx(8.143689042, rel=1e-6)
+    found = [st for st in c.states if st.slip_velocity == pytest.approx(0.7459770678, rel=1e-6)]
+    assert len(found) == 1 and found[0].holdup == pytest.approx(8.143689042, rel=1e-6)
+    assert found[0].verdict == "near_packed" and found[0].near_packed_shares[1e-2] == pytest.approx(0.785, abs=0.01)
 
 
 def test_a_static_column_is_a_state_of_its_own_not_a_missing_one():

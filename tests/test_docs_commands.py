@@ -82,7 +82,8 @@ COMMANDS = {
     ("README.md", "chute census fig11_alpha18 --reading printed_wall --holdup 8 --out c11"):
         slow("test_census.py::test_the_states_a_multistart_search_found_at_figure_11"),
     ("README.md", "chute census fig11_alpha17 --reading printed_wall --height 20 --out c17"):
-        slow("a height census; test_solver.py::test_height_target_end_to_end runs it through solve"),
+        slow("a height census; test_solver.py::test_height_target_end_to_end runs it through solve; exit 1: "
+             "its one state at H(1e-2) = 20 is a near-packed column (holdup 12.75), not a flow", rc=1),
     ("README.md", "chute plot out"): fast(),
     ("README.md", "chute plot out sweep --out both.png"): fast(),
     ("README.md", "chute scenes"): fast(),

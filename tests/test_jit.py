@@ -41,7 +41,9 @@ def _td(name, compiled, **changes):
 
 
 def test_every_registered_closure_has_a_compiled_form():
-    assert set(jit.CLOSURES) == set(RADIAL_DISTRIBUTIONS)
+    """The compiled code selects the closure by its index in the generated closure_index: every
+    registered closure, in the registry's order (a new closure needs no edit in jit.py)."""
+    assert jit.CLOSURES == tuple(RADIAL_DISTRIBUTIONS)
 
 
 @needs_jit

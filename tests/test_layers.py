@@ -192,11 +192,12 @@ def test_adding_a_closure_touches_one_sympy_function_one_entry_and_the_generated
     gen = subprocess.run([sys.executable, "-m", "symbolic", "generate"], cwd=work, env=env, capture_output=True,
                          text=True, timeout=300)
     assert gen.returncode == 0, gen.stderr
-    # what changed in the numeric package: the index and one new module, nothing else
+    # what changed in the numeric package: the two indexes (the names, and the closures by number for
+    # the compiled census) and one new module, nothing else
     cmp = filecmp.dircmp(ROOT / "bvp_chute" / "_generated", work / "bvp_chute" / "_generated",
                          ignore=["__pycache__"])
     assert cmp.right_only == ["chi_throwaway.py"] and cmp.left_only == []
-    assert cmp.diff_files == ["__init__.py"]
+    assert cmp.diff_files == ["__init__.py", "closure_index.py"]
     for sub in ("model", "solve", "studies", "io"):
         c = filecmp.dircmp(ROOT / "bvp_chute" / sub, work / "bvp_chute" / sub, ignore=["__pycache__"])
         assert not (c.diff_files or c.left_only or c.right_only), sub

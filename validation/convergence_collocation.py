@@ -35,6 +35,12 @@ def rel(a, b):
     return abs(a - b) / abs(b)
 
 
+def converged(s) -> bool:
+    """A converged profile, whatever its class: the study measures the numerics (figure 10's dense
+    state under derived is a near-packed column, which ``success`` does not count as a flow)."""
+    return s.status == "converged" and s.state is not None
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out/validation",
@@ -51,19 +57,20 @@ def main(argv=None):
         for X in (10.0, 15.0, 20.0, 25.0, 30.0, 35.0):
             s = solve(sc, SolverOptions(x_top=X, tol=1e-10, max_nodes=100000, start_max_nodes=100000, **STUDY),
                       guess=guess)
-            if not s.success:
+            if not converged(s):
                 lines.append(f"| {X:g} | | {s.status} | | | | |")
                 continue
             lines.append(f"| {X:g} | {math.exp(-X):.1e} | {s.nodes} | "
-                         + " | ".join(f"{rel(getattr(s, f), getattr(ref, f)):.1e}" for f in FIELDS)
-                         + f" | {rel(s.height[1e-4], ref.height[1e-4]):.1e} |")
-        lines += ["", f"Reference x_top = 40: slip {ref.slip_velocity:.10g}, surface u {ref.surface_velocity:.10g}, "
-                  f"flow rate {ref.flow_rate:.10g}, H(1e-4) {ref.height[1e-4]:.10g}.", "",
+                         + " | ".join(f"{rel(getattr(s.state, f), getattr(ref.state, f)):.1e}" for f in FIELDS)
+                         + f" | {rel(s.state.height[1e-4], ref.state.height[1e-4]):.1e} |")
+        r = ref.state
+        lines += ["", f"Reference x_top = 40 ({ref.verdict}): slip {r.slip_velocity:.10g}, surface u "
+                  f"{r.surface_velocity:.10g}, flow rate {r.flow_rate:.10g}, H(1e-4) {r.height[1e-4]:.10g}.", "",
                   "### Tolerance (x_top = 25)", "",
                   "| tol | nodes | median time (ms) | slip err | surface u err | flow rate err | max balance err |",
                   "|---|---|---|---|---|---|---|"]
         tight = solve(sc, SolverOptions(tol=1e-10, max_nodes=200000, start_max_nodes=200000, **STUDY), guess=guess)
-        if not tight.success:
+        if not converged(tight):
             raise RuntimeError(f"{name}: the tol 1e-10 reference did not converge: {tight.message}")
         for tol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
             opt = SolverOptions(tol=tol, max_nodes=100000, start_max_nodes=100000, **STUDY)
@@ -72,12 +79,13 @@ def main(argv=None):
                 t = time.perf_counter()
                 s = solve(sc, opt, guess=guess)
                 ts.append(time.perf_counter() - t)
-            if not s.success:
+            if not converged(s):
                 lines.append(f"| {tol:g} | {s.status} | | | | | |")
                 continue
-            bal = max(s.mass_balance_error, s.momentum_balance_error, s.energy_balance_error)
+            st = s.state
+            bal = max(st.mass_balance_error, st.momentum_balance_error, st.energy_balance_error)
             lines.append(f"| {tol:g} | {s.nodes} | {1e3 * statistics.median(ts):.1f} | "
-                         + " | ".join(f"{rel(getattr(s, f), getattr(tight, f)):.1e}" for f in FIELDS)
+                         + " | ".join(f"{rel(getattr(st, f), getattr(tight.state, f)):.1e}" for f in FIELDS)
                          + f" | {bal:.1e} |")
         lines += ["", f"Reference tol 1e-10: {tight.nodes} nodes.", ""]
     out = Path(args.out)

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: f48a7f4a194072dc6c625810a7677fad7ea7b44c670946b2bbb05d8e4f833a80
+# INPUT_HASH: e48ea65d9e29e6a762ee30c06a92ebbc0b12f8fbc73ae29148c9a8af50dbc15e
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

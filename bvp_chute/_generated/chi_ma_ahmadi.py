@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 94ee3f168aeac72f5e722ec46c8c068bf6b6b567a7a67a8316d54802909ff86f
+# INPUT_HASH: 7d82622b0457d2fc86453f809f3c1811f8146e460d0f533833816372623a0ea0
 
 import numpy
 

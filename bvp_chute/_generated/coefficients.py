@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 2f4fa60f0d8d8920f4c886f6b4a5c76a564d90af1d66ff54d460d1109f19b6e4
+# INPUT_HASH: 54af4119c3fbadda9084efa0efb0e49c1a206cd94919d05081e884d4670a2cbf
 
 from scipy.special import expit
 

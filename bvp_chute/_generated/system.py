@@ -7,7 +7,7 @@ as §4 does; cg_flux = 1 keeps it.  The form switches are parameters too (symbol
 FORM_SWITCHES): f0_mu, f3_nu, f3_rounded reach the coefficients, shear_54 = 1 integrates the
 velocity by (54) instead of (38).  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: fffb148eac7169322658463c9d0b835adf64b179fdd4ced42420230639340b7d
+# INPUT_HASH: bed82bfe82b197ce79df992fe13173e230f0e8f228e1a9aa3e6364ed693befe3
 
 import numpy
 

@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is (50) with 
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: 2a08f3959478801e8c1daec7f27352ad706a59d096182bf527f1ba84de9037d7
+# INPUT_HASH: d57055f24e04200d36501b90e8248444c397b53a61b3958fe4cc5c4898892270
 
 import numpy
 

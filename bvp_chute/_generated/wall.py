@@ -4,7 +4,7 @@ The bumpy wall, from symbolic/{wall.py, system.py}: the constants of (45), (46),
 derived wall conditions, the slip (49) and the energy flux (50), and the boundary conditions of
 both formulations (no flux option enters them; q_sign = -1 gives (50) the sign it is printed with).
 """
-# INPUT_HASH: 41080ee6edd8feda6b07cf6a45e2ba3e6446395c2e0914057bdcd4c4f00b5669
+# INPUT_HASH: cd3c92dc04a0a2249d848557bf02196ee0ce4aa638a3c8810ceb9259cca6daeb
 
 import numpy
 

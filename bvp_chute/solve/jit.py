@@ -7,9 +7,10 @@ trajectories' step counts being set by the physics near the wall), each some 0.3
 interpreter overhead whatever the batch size: about 0.8 s per batch.  Compiled, one evaluation of
 the rates is some 0.1 microsecond, and a trajectory costs what its own steps cost.
 
-What is compiled is the generated code itself, not a transcription: the closure's ``chi1``, the
-coefficients' ``values_of`` and the top-down rates ``rhs_topdown_of`` (arithmetic only, see
-:mod:`symbolic.codegen`), called with scalars.  The integrator is :func:`fly`'s algorithm line for
+What is compiled is the generated code itself, not a transcription: the closures' ``chi1`` and
+``chi2`` (``closure_index``, every registered closure selected by its index), the coefficients'
+``values_of`` and ``coefficients_of``, the top-down rates ``rhs_topdown_of`` and the wall residual
+``wall_residual_of`` (arithmetic only, see :mod:`symbolic.codegen`), called with scalars.  The integrator is :func:`fly`'s algorithm line for
 line (the DOP853 pair, the PI step control, the stops, the dilute and packed limits, the blow-up
 and step-collapse ends); tests/test_jit.py checks that the two agree to the integration's
 tolerance, node for node, state for state.
@@ -33,7 +34,7 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from .. import _generated as gen
-from .._generated import chi_carnahan_starling, chi_lun_savage, chi_ma_ahmadi
+from .._generated import closure_index
 from .._generated import coefficients as gen_co
 from .._generated import topdown as gen_td
 from ..model import NU_M
@@ -68,9 +69,9 @@ _E5 = np.ascontiguousarray(DOP853.E5, dtype=float)
 _STAGES = int(DOP853.n_stages)
 _EXPONENT = 1.0 / (DOP853.error_estimator_order + 1)
 
-#: the closures, in the order of their index ``cid`` (:func:`_chi1`); tests/test_jit.py checks that
-#: every registered radial distribution is here
-CLOSURES = ("ma_ahmadi", "carnahan_starling", "lun_savage")
+#: the closures, in the order of their index ``cid`` (the generated ``closure_index``: every registered
+#: closure, so a new one needs no edit here)
+CLOSURES = closure_index.NAMES
 _NU_M = float(NU_M)
 #: where r, mu and the bulk switches sit in the parameter vector (as ``values_at_phi`` reads them)
 _IR, _IMU = gen.PARAM_NAMES.index("r"), gen.PARAM_NAMES.index("mu")
@@ -83,32 +84,12 @@ _NAMES = ("_nu_z", "_chi1", "_chi2", "_values_of", "_coefficients_of", "_rates_o
           "_finite", "_one", "_integrate", "_restep", "_rhs_points", "_residual_points", "_G_points")
 
 
-def _chi1(cid, nu, z):
-    """chi, dchi/dnu of the closure ``CLOSURES[cid]``."""
-    if cid == 0:
-        return _chi1_ma_ahmadi(nu, z)
-    if cid == 1:
-        return _chi1_carnahan_starling(nu, z)
-    return _chi1_lun_savage(nu, z)
-
-
-def _chi2(cid, nu, z):
-    """chi and its first two nu-derivatives of the closure ``CLOSURES[cid]``."""
-    if cid == 0:
-        return _chi2_ma_ahmadi(nu, z)
-    if cid == 1:
-        return _chi2_carnahan_starling(nu, z)
-    return _chi2_lun_savage(nu, z)
-
-
+_chi1 = closure_index.chi1
+_chi2 = closure_index.chi2
 _values_of = gen_co.values_of
 _coefficients_of = gen_co.coefficients_of
 _rates_of = gen_td.rhs_topdown_of
 _residual_of = gen_td.wall_residual_of
-_chi1_ma_ahmadi, _chi2_ma_ahmadi = chi_ma_ahmadi.chi1, chi_ma_ahmadi.chi2
-_chi1_carnahan_starling, _chi2_carnahan_starling = chi_carnahan_starling.chi1, chi_carnahan_starling.chi2
-_chi1_lun_savage, _chi2_lun_savage = chi_lun_savage.chi1, chi_lun_savage.chi2
-_GENERATED = tuple(f"_chi{k}_{c}" for c in CLOSURES for k in (1, 2))
 
 
 def cache_dir() -> Path:
@@ -118,7 +99,7 @@ def cache_dir() -> Path:
     the calling function's file).  Under $NUMBA_CACHE_DIR if set, else the user cache folder."""
     import numba as nb
     h = hashlib.sha256(nb.__version__.encode())
-    for mod in (sys.modules[__name__], gen_co, gen_td, chi_ma_ahmadi, chi_carnahan_starling, chi_lun_savage):
+    for mod in (sys.modules[__name__], gen_co, gen_td, closure_index):
         h.update(Path(mod.__file__).read_bytes())
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "bvp_chute")
@@ -137,7 +118,7 @@ def _compile():
     old = numba.config.CACHE_DIR
     numba.config.CACHE_DIR = where          # read when each dispatcher's cache is set up, then restored
     try:
-        for name in _GENERATED + _NAMES:
+        for name in _NAMES:
             g[name] = numba.njit(cache=True, error_model="numpy")(g[name])
     finally:
         numba.config.CACHE_DIR = old

@@ -75,13 +75,18 @@ def _colloc(name, tol, jacobian):
     opt = SolverOptions(tol=tol, jacobian=jacobian, **STUDY_OPTIONS)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
+        # any converged state, whatever its class: the study measures the numerics of a profile
+        # (figure 10's dense state under derived is a near-packed column, not a flow)
         sols = [s for s in find_all(_scene(name), opt, nu_starts=(nu_c,), w_factors=(wf,), method="starts")
-                if s.success]
+                if s.status == "converged" and s.state is not None]
     return sols[0] if sols else None
 
 
 def _scalars(obj) -> dict:
-    return {q: float(getattr(obj, q)) for q in QUANTITIES}
+    """The quantities of a collocation Solution (from its state: a Solution that is not a flow keeps
+    its numbers there only) or of a §5 scheme result."""
+    src = obj.state if getattr(obj, "state", None) is not None else obj
+    return {q: float(getattr(src, q)) for q in QUANTITIES}
 
 
 def reference(name) -> dict:
