@@ -62,7 +62,7 @@ def test_compiled_rates_are_the_generated_rates(closure, reading, cg):
     s = rng.uniform(-40.0, 3.0, m)
     with np.errstate(all="ignore"):
         want = td.rhs(s, y)
-    jit.kernels(td.closure, LIMITS)                  # compiles (or loads) the point functions
+    jit.compiled(td.closure, LIMITS)                 # compiles (or loads) the point functions
     cid = jit.CLOSURES.index(td.closure.NAME)
     got = np.empty_like(want)
     out = np.empty(5)

@@ -21,6 +21,7 @@ first use (about 2-4 s; the benchmark script reports it separately).
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import math
@@ -28,6 +29,7 @@ import os
 import signal
 import sys
 import threading
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -159,50 +161,46 @@ def _interrupted(e) -> bool:
     return False
 
 
-def kernels(closure, limits):
-    """The compiled (integrate, restep) pair for the closure module ``closure``, as functions of the
-    batch arguments (the closure's index and ``limits`` bound).  ``limits`` is (PHI_CLIP, PHI_DILUTE,
-    MAX_STEP, MIN_STEP, Q_BLOWUP) of :mod:`bvp_chute.solve.topdown`, which owns them."""
-    if not ENABLED:
-        raise RuntimeError(f"compiled trajectories are not available: {why_not()}")
+@dataclass(frozen=True)
+class Compiled:
+    """The compiled functions of one closure, its index and the limits bound (:func:`compiled`).
+
+    ``integrate(s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cap)`` is fly's loop
+    for every trajectory; ``restep(s0, y0, f0, h, P)`` one step from given nodes; ``rates(s, y, P)``
+    with s (n,), y (n, 5) returns (n, 5) as :meth:`TopDown.rhs`; ``residual(s, phi, Qh, P)`` returns
+    r and dr/dphi as :meth:`TopDown.residual`; ``G(phi, P)`` returns G = nu F0 (phi clipped alike)."""
+
+    integrate: object
+    restep: object
+    rates: object
+    residual: object
+    G: object
+
+
+@functools.lru_cache(maxsize=None)
+def _bound(name: str, limits: tuple) -> Compiled:
     _compile()
-    name = closure.NAME
     if name not in CLOSURES:
         raise ValueError(f"closure {name!r} has no compiled form; known: {', '.join(CLOSURES)}")
     cid = CLOSURES.index(name)
     L = tuple(float(v) for v in limits)
-
-    def integrate(s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cap):
-        return _interruptible(_integrate, s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cid, L,
-                              cap)
-
-    def restep(s0, y0, f0, h, P):
-        return _interruptible(_restep, s0, y0, f0, h, P, cid, L)
-
-    return integrate, restep
+    return Compiled(
+        integrate=lambda s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cap: _interruptible(
+            _integrate, s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps, P, cid, L, cap),
+        restep=lambda s0, y0, f0, h, P: _interruptible(_restep, s0, y0, f0, h, P, cid, L),
+        rates=lambda s, y, P: _interruptible(_rhs_points, s, y, P, cid, L),
+        residual=lambda s, phi, Qh, P: _interruptible(_residual_points, s, phi, Qh, P, cid, L),
+        G=lambda phi, P: _interruptible(_G_points, phi, P, cid, L))
 
 
-def points(closure, limits):
-    """The compiled (rates, residual, G) at many points for the closure module ``closure``: ``rates(s, y,
-    P)`` with s (n,) and y (n, 5) returns (n, 5), as :meth:`TopDown.rhs`; ``residual(s, phi, Qh, P)``
-    with arrays (n,) returns r and dr/dphi, as :meth:`TopDown.residual`; ``G(phi, P)`` returns
-    G = nu F0 (phi clipped the same way in all three)."""
+def compiled(closure, limits) -> Compiled:
+    """The compiled functions for the closure module ``closure`` (compiled, or loaded from
+    :func:`cache_dir`, at the first call of a process; the bound set is kept, so a call per rate
+    evaluation costs a dictionary look-up).  ``limits`` is (PHI_CLIP, PHI_DILUTE, MAX_STEP, MIN_STEP,
+    Q_BLOWUP) of :mod:`bvp_chute.solve.topdown`, which owns them."""
     if not ENABLED:
         raise RuntimeError(f"compiled trajectories are not available: {why_not()}")
-    _compile()
-    cid = CLOSURES.index(closure.NAME)
-    L = tuple(float(v) for v in limits)
-
-    def rates(s, y, P):
-        return _interruptible(_rhs_points, s, y, P, cid, L)
-
-    def residual(s, phi, Qh, P):
-        return _interruptible(_residual_points, s, phi, Qh, P, cid, L)
-
-    def G(phi, P):
-        return _interruptible(_G_points, phi, P, cid, L)
-
-    return rates, residual, G
+    return _bound(closure.NAME, tuple(limits))
 
 
 def _rhs(s, y, P, cid, L, out):
@@ -445,4 +443,4 @@ def _restep(s0, y0, f0, h, P, cid, L):
 
 
 
-__all__ = ["ENABLED", "available", "kernels", "points", "why_not"]
+__all__ = ["ENABLED", "Compiled", "available", "cache_dir", "compiled", "why_not"]

@@ -55,7 +55,7 @@ MIN_STEP = 1e-9
 #: below this nu a trajectory is in the dilute limit (module docstring)
 NU_DILUTE = 1e-20
 PHI_DILUTE = math.log(NU_DILUTE / NU_M)
-#: what the compiled trajectories take of the above (:func:`bvp_chute.solve.jit.kernels`)
+#: what the compiled trajectories take of the above (:func:`bvp_chute.solve.jit.compiled`)
 LIMITS = (PHI_CLIP, PHI_DILUTE, MAX_STEP, MIN_STEP, Q_BLOWUP)
 
 # The explicit Runge-Kutta pair DOP853 (Hairer, Norsett & Wanner, Solving ODEs I, §II.10): order 8,
@@ -99,16 +99,23 @@ class TopDown:
         #: them in NumPy (the reference the compiled ones are tested against)
         self.compiled = True
 
+    @property
+    def fast(self):
+        """The compiled functions (:class:`bvp_chute.solve.jit.Compiled`) where :attr:`compiled` and
+        numba are available, else None (NumPy)."""
+        return jit.compiled(self.closure, LIMITS) if self.compiled and jit.available() else None
+
     # -- the generated functions, with phi clipped where the coefficients are evaluated -----
     def rhs(self, s, y):
         """d/ds of the states y (5, ...) at s (module docstring for the clip); compiled where
         :attr:`compiled` (the same generated rates, :mod:`bvp_chute.solve.jit`)."""
-        if self.compiled and jit.available() and y.shape[0] == N_STATES:
+        fast = self.fast
+        if fast is not None and y.shape[0] == N_STATES:
             shape = np.broadcast(s, y[0]).shape
             ss = _flat(s, shape)
             yy = np.ascontiguousarray((y if y.shape[1:] == shape else np.broadcast_to(y, (N_STATES,) + shape))
                                       .reshape(N_STATES, -1).T, dtype=float)
-            return jit.points(self.closure, LIMITS)[0](ss, yy, self.p_tuple).T.reshape((N_STATES,) + shape)
+            return fast.rates(ss, yy, self.p_tuple).T.reshape((N_STATES,) + shape)
         yc = y if np.all(np.abs(y[0]) <= PHI_CLIP) else np.concatenate(
             [np.clip(y[:1], -PHI_CLIP, PHI_CLIP), y[1:]])
         return gen_td.rhs_topdown(s, yc, self.p, self.closure)
@@ -133,17 +140,19 @@ class TopDown:
     def residual(self, s, phi, Qh):
         """The wall residual r = N Qh - R(nu) of (50) with (49), over w; and dr/dphi (compiled where
         :attr:`compiled`)."""
-        if self.compiled and jit.available():
+        fast = self.fast
+        if fast is not None:
             shape = np.broadcast(s, phi, Qh).shape
-            r, d = jit.points(self.closure, LIMITS)[1](*(_flat(v, shape) for v in (s, phi, Qh)), self.p_tuple)
+            r, d = fast.residual(*(_flat(v, shape) for v in (s, phi, Qh)), self.p_tuple)
             return r.reshape(shape), d.reshape(shape)
         return gen_td.wall_residual(s, np.clip(phi, -PHI_CLIP, PHI_CLIP), Qh, self.p, self.closure)
 
     def w(self, s, phi):
         """w = (N/G(nu))^(1/2), (30) (G compiled where :attr:`compiled`)."""
-        if self.compiled and jit.available():
+        fast = self.fast
+        if fast is not None:
             phi = np.asarray(phi, dtype=float)
-            G = jit.points(self.closure, LIMITS)[2](_flat(phi), self.p_tuple).reshape(phi.shape)
+            G = fast.G(_flat(phi), self.p_tuple).reshape(phi.shape)
         else:
             G = self.problem.coefficients(np.clip(phi, -PHI_CLIP, PHI_CLIP))[2]["G"]
         return np.sqrt(np.exp(s) / G)
@@ -203,7 +212,8 @@ class Flights:
     dilute_from : ndarray (m,)
         The first node at which nu < NU_DILUTE (inf if none).
     steps, rejected, evaluations : int
-        Accepted steps of the longest trajectory, rejections in all, rhs evaluations (batched calls).
+        Accepted steps of the longest trajectory, rejections in all, rhs evaluations as batched calls
+        (compiled: the stages of the trajectory that took most tries, what one batch would call).
     """
 
     w_top: np.ndarray
@@ -283,7 +293,7 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
         if sensitivity:
             y = np.concatenate([y, td.start_sensitivity(y)])
         f = rhs(s0, y)
-    if jit.available() and not sensitivity and td.compiled:
+    if td.fast is not None and not sensitivity:
         return _fly_compiled(td, w_top, s0, y, f, stops, s_end, rtol, atol[:N_STATES, 0], quadratures, max_steps)
     s = s0.copy()
     h = np.maximum(1e-3, 1e-2 * np.abs(s0))
@@ -385,7 +395,7 @@ def fly(td: TopDown, w_top, s_end: float, stops=(), rtol: float = 1e-11, atol=No
 def _fly_compiled(td, w_top, s0, y0, f0, stops, s_end, rtol, atol, quadratures, max_steps) -> Flights:
     """:func:`fly`'s loop compiled (:mod:`bvp_chute.solve.jit`), one trajectory after another; a
     trajectory with more nodes than the first allotment is integrated again with a larger one."""
-    integrate, _ = jit.kernels(td.closure, LIMITS)
+    integrate = td.fast.integrate
     m = w_top.size
     P = td.p_tuple
     y0t, f0t = np.ascontiguousarray(y0.T), np.ascontiguousarray(f0.T)
@@ -425,9 +435,8 @@ def restep(td: TopDown, fl: Flights, cols, s_at) -> np.ndarray:
     y0 = fl.y[k, :, cols].T if cols.size else np.zeros((n, 0))
     f0 = fl.f[k, :, cols].T if cols.size else np.zeros((n, 0))
     h = s_at - s0
-    if jit.available() and n == N_STATES and td.compiled and cols.size:
-        _, step = jit.kernels(td.closure, LIMITS)
-        return np.ascontiguousarray(step(np.ascontiguousarray(s0, dtype=float), np.ascontiguousarray(y0.T),
+    if td.fast is not None and n == N_STATES and cols.size:
+        return np.ascontiguousarray(td.fast.restep(np.ascontiguousarray(s0, dtype=float), np.ascontiguousarray(y0.T),
                                          np.ascontiguousarray(f0.T), np.ascontiguousarray(h, dtype=float),
                                          td.p_tuple).T)
     with np.errstate(all="ignore"):
