@@ -59,6 +59,7 @@ from . import system as S
 from . import topdown as TD
 from . import wall as Wl
 from . import walls as Wa
+from . import unsteady as U
 from .constitutive import NU_M
 
 HERE = Path(__file__).resolve().parent
@@ -67,6 +68,8 @@ DEFAULT_OUT = HERE.parent / "bvp_chute" / "_generated"
 MODEL_SOURCES = ("constitutive.py", "wall.py", "walls.py", "system.py", "codegen.py")
 #: the top-down (census) system is generated from these and its own derivation
 TOPDOWN_SOURCES = MODEL_SOURCES + ("topdown.py",)
+#: the unsteady balances (linear stability, the model's transient) from these and their own derivation
+UNSTEADY_SOURCES = MODEL_SOURCES + ("unsteady.py",)
 INDEX_SOURCES = ("readings.py", "closures.py", "wall.py", "walls.py", "system.py", "topdown.py", "codegen.py")
 
 
@@ -115,6 +118,8 @@ def input_hash(module: str) -> str:
         return _digest(module, parts)
     if module == "__init__":
         return _digest(module, _files(INDEX_SOURCES))
+    if module == "unsteady":
+        return _digest(module, _files(UNSTEADY_SOURCES))
     topdown = module == "topdown" or module == "wall_index" or module.startswith("wall_")
     return _digest(module, _files(TOPDOWN_SOURCES if topdown else MODEL_SOURCES))
 
@@ -127,7 +132,7 @@ def banner(module: str, what: str) -> str:
 
 def module_names() -> list[str]:
     """The generated modules, without ``.py``."""
-    return (["__init__", "coefficients", "system", "topdown", "closure_index", "wall_index"]
+    return (["__init__", "coefficients", "system", "topdown", "unsteady", "closure_index", "wall_index"]
             + [f"wall_{n}" for n in Wa.WALLS] + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS])
 
 
@@ -474,6 +479,65 @@ def _imports(body: str) -> str:
     return "\n".join(lines) + "\n\n\n"
 
 
+def _terms_function(signature, doc, exprs, J, shape_of, given, wall=None):
+    """A function returning (T, J): the arrays of ``exprs`` (k,)+shape and of the Matrix ``J`` (k, n)+shape,
+    with nu's coefficients evaluated at z = 1 - nu/nu_m (nu = 0 allowed where the terms are finite)."""
+    k, n = J.shape
+    flat = list(exprs) + [J[i, j] for i in range(k) for j in range(n)]
+    needed = _needed(flat)
+    lines = [f"def {signature}:", doc]
+    lines += _unpack(Wa.constant_names(wall), needed, "k") if wall else []
+    if any(c in needed for c in S.COEFFICIENT_NAMES) or "z" in needed:
+        lines.append("    z = 1.0 - nu / NU_M")
+    lines += _prologue_p(needed, given=given)
+    tmp, outs = _block(flat)
+    lines += tmp
+    lines.append(f"    shape = numpy.broadcast({shape_of}).shape")
+    lines.append(f"    T = numpy.empty(({k},) + shape)")
+    lines.append(f"    J = numpy.zeros(({k}, {n}) + shape)")
+    for i in range(k):
+        lines.append(f"    T[{i}] = {outs[i]}")
+    for q in range(k * n):
+        if flat[k + q] != 0:
+            lines.append(f"    J[{q // n}, {q % n}] = {outs[k + q]}")
+    lines.append("    return T, J")
+    return "\n".join(lines) + "\n"
+
+
+def unsteady_module() -> str:
+    """The unsteady balances in the mass coordinate (symbolic/unsteady.py): the local fluxes and sources
+    the collocation assembles, with their derivatives, and every slip-determined wall's two conditions."""
+    exprs, J = U.factored_terms()
+    sub = {U.sin_a: U.tan_a * U.cos_a}
+    exprs = [e.subs(sub) for e in exprs]
+    J = J.subs(sub)
+    walls = [n for n in Wa.WALLS if U.wall_terms(n) is not None]
+    what = ("The unsteady, streamwise-uniform balances of symbolic/unsteady.py in the mass coordinate m (material\n"
+            "above a point; m = 0 the free surface, m = M the wall), time in (d/g)^(1/2):\n"
+            "    nu_t = src_nu,  v_t = src_v + d(Pi)/dm,  u_t = src_u - d(S)/dm,  2 w w_t = src_e + d(K)/dm,\n"
+            "with the wall conditions of every wall that fixes the slip (WALLS).")
+    vars_ = ", ".join(U.VAR_NAMES)
+    lines = [f"TERM_NAMES = {U.TERM_NAMES!r}", f"VAR_NAMES = {U.VAR_NAMES!r}",
+             f"WALL_VAR_NAMES = {U.WALL_VARS_NAMES!r}",
+             "#: the walls whose conditions are here (the others leave the slip free)",
+             f"WALLS = {tuple(walls)!r}", "", ""]
+    lines.append(_terms_function(
+        f"terms({vars_}, p, closure)",
+        '    """The terms TERM_NAMES at the local values VAR_NAMES and d/d(VAR_NAMES) of each: (T, J), T of shape\n'
+        '    (7,) + shape, J (7, 6) + shape (the fields u and v enter through their m-gradients only)."""',
+        exprs, J, vars_, given=set(U.VAR_NAMES)).rstrip())
+    for name in walls:
+        res, Jw, _ = U.wall_terms(name)
+        lines += ["", ""]
+        lines.append(_terms_function(
+            f"wall_{name}(u, nu, w, S, Pi, K, p, k, closure)",
+            f'    """The {name} wall\'s conditions at m = M: (r, J), r = (u - u_w(nu, w; S/Pi), K - Pi q_w(u, w, nu; S/Pi)),\n'
+            '    J = d r/d(WALL_VAR_NAMES), (2, 6) + shape."""',
+            res, Jw, "u, nu, w, S, Pi, K", given={"u", "nu", "w", "S", "Pi", "K"}, wall=name).rstrip())
+    body = "\n".join(lines) + "\n"
+    return banner("unsteady", what) + _imports(body) + body
+
+
 def coefficients_module() -> str:
     """The coefficients: chi, F0..F3, k3, G, k_cg (``values``) and, with them, the nu-derivatives the
     Jacobians need (``coefficients``)."""
@@ -753,6 +817,8 @@ def module_text(name: str) -> str:
         return system_module()
     if name == "topdown":
         return topdown_module()
+    if name == "unsteady":
+        return unsteady_module()
     if name == "closure_index":
         return closure_index_module()
     return chi_module(name[len("chi_"):])

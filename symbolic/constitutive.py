@@ -74,6 +74,48 @@ class Reduction:
     k3: sp.Expr          # nu F0 F3 = 0.1422.. (1+r^2)(chi^-1 + 4.8 nu + 12.12 nu^2 chi): finite at nu -> 0
 
 
+def stated_laws(switched: bool = False) -> dict:
+    """The laws (4)-(12) as stated, at a point, dimensional: the local fields are k = d g w^2, its
+    y-gradient 2 g w dw (dw = dw/deta) and the y-gradient of nu, dnu/d; the symbols are those of
+    :class:`Reduction`.  ``switched`` as in :func:`reduce_laws`.  Returns rho, eps (4)-(5), P (8),
+    beta (9)-(10), kappa (12), the energy flux K_y of (11) and its concentration-gradient part K_cg,
+    and k (one statement for the steady reduction and the unsteady one, :mod:`symbolic.unsteady`)."""
+    k_loc = d * g * W**2
+    dk_dy = d * g * 2 * W * DW / d
+    dnu_dy = DNU / d
+    rho = rho0 * nu
+    # (5), (4)
+    a0 = ALPHA0 * nu * (1 + r) * (1 - r + 2 * mu) / d
+    eps = a0 * chi * k_loc ** sp.Rational(3, 2)
+    # (8)-(10)
+    coll = (1 - f0_mu) * nu + f0_mu * mu if switched else nu
+    P = sp.Rational(1, 3) * rho * k_loc * (2 * (1 + 4 * coll * chi) + (1 + r) * (1 - r + 2 * mu))
+    beta0 = BETA0_COEF * rho0 * d
+    f1 = 1 / chi + sp.Rational(32, 10) * nu + sp.Rational(1218, 100) * nu**2 * chi
+    beta = beta0 * f1
+    # (12), (11)
+    last = nu * chi * ((1 - f3_nu) * nu + f3_nu) if switched else nu**2 * chi
+    kcoef = sp.Rational(5, 6) * beta0
+    if switched:
+        kcoef = (1 - f3_rounded) * kcoef + f3_rounded * F3_PRINTED_COEF / 2 * rho0 * d
+    kappa = kcoef * (1 + r**2) * (1 / chi + sp.Rational(48, 10) * nu + sp.Rational(1212, 100) * last)
+    cg = (1 + r) * (1 - r + 2 * mu) * k_loc / (1 + r**2) * dnu_dy / nu
+    return dict(rho=rho, eps=eps, P=P, beta=beta, kappa=kappa, k=k_loc,
+                K_y=-kappa * sp.sqrt(k_loc) * (dk_dy - cg), K_cg=kappa * sp.sqrt(k_loc) * cg)
+
+
+def stress(law: dict, grad) -> sp.Matrix:
+    """The stress (7), tensile-positive, for the velocity gradient ``grad`` (3 x 3, grad[i, j] = du_i/dx_j).
+
+    (7) prints the isotropic rate term as (2/3) rho k^(1/2) div u, which lacks a length (rho k^(1/2) div u
+    is a stress over a length); with beta = beta_0 f1 (9) in its place the deviatoric stress
+    beta k^(1/2) (grad u + grad u^T - (2/3) div u I) is traceless (zero bulk viscosity), the reading used
+    here.  Steady, fully developed flow has div u = 0 and does not see the term."""
+    div = grad.trace()
+    sk = sp.sqrt(law["k"])
+    return -(law["P"] + sp.Rational(2, 3) * law["beta"] * sk * div) * sp.eye(3) + law["beta"] * sk * (grad + grad.T)
+
+
 @lru_cache(maxsize=None)
 def reduce_laws(switched: bool = False) -> Reduction:
     """Substitute (24) and (26) into the stated laws (4)-(12) and identify F0..F3.
@@ -104,34 +146,13 @@ def reduce_laws(switched: bool = False) -> Reduction:
        F3 = -K/(N dw/deta) with the concentration-gradient term dropped (as §4 does).
     """
     s_dg = sp.sqrt(d * g)
-    # local values of the dimensional fields and their y-derivatives
-    k_loc = d * g * W**2
-    dk_dy = d * g * 2 * W * DW / d
     du_dy = s_dg * DU / d
-    dnu_dy = DNU / d
-    rho = rho0 * nu
-    # (5), (4)
-    a0 = ALPHA0 * nu * (1 + r) * (1 - r + 2 * mu) / d
-    eps = a0 * chi * k_loc ** sp.Rational(3, 2)
-    # (8)-(10)
-    coll = (1 - f0_mu) * nu + f0_mu * mu if switched else nu
-    P = sp.Rational(1, 3) * rho * k_loc * (2 * (1 + 4 * coll * chi) + (1 + r) * (1 - r + 2 * mu))
-    beta0 = BETA0_COEF * rho0 * d
-    f1 = 1 / chi + sp.Rational(32, 10) * nu + sp.Rational(1218, 100) * nu**2 * chi
-    beta = beta0 * f1
-    # (7) with grad u = du/dy e_x (x) e_y
-    grad = sp.zeros(3, 3)
+    grad = sp.zeros(3, 3)          # grad u = du/dy e_x (x) e_y (div u = 0)
     grad[0, 1] = du_dy
-    tau = -P * sp.eye(3) + beta * sp.sqrt(k_loc) * (grad + grad.T)
-    # (12), (11)
-    last = nu * chi * ((1 - f3_nu) * nu + f3_nu) if switched else nu**2 * chi
-    kcoef = sp.Rational(5, 6) * beta0
-    if switched:
-        kcoef = (1 - f3_rounded) * kcoef + f3_rounded * F3_PRINTED_COEF / 2 * rho0 * d
-    kappa = kcoef * (1 + r**2) * (1 / chi + sp.Rational(48, 10) * nu + sp.Rational(1212, 100) * last)
-    cg = (1 + r) * (1 - r + 2 * mu) * k_loc / (1 + r**2) * dnu_dy / nu
-    Ky = -kappa * sp.sqrt(k_loc) * (dk_dy - cg)
-    Ky_cg = kappa * sp.sqrt(k_loc) * cg
+    law = stated_laws(switched)
+    rho, eps = law["rho"], law["eps"]
+    tau = stress(law, grad)
+    Ky, Ky_cg = law["K_y"], law["K_cg"]
     # scales (26)
     s_stress = rho0 * d * g
     s_flux = rho0 * (d * g) ** sp.Rational(3, 2)

@@ -275,6 +275,12 @@ def factored_d_phi(e):
     """d/d phi of an expression written in the opaque coefficients (COEFFICIENT_SYMBOLS): the chain
     rule through nu, z = 1 - nu/nu_m and each coefficient's nu-derivative symbol (d nu/d phi = nu z).
     Refuses a coefficient whose nu-derivative is not among the symbols."""
+    return nu * z * factored_d_nu(e)
+
+
+def factored_d_nu(e):
+    """d/d nu of an expression written in the opaque coefficients (COEFFICIENT_SYMBOLS), as
+    :func:`factored_d_phi` without its factor nu z."""
     c = COEFFICIENT_SYMBOLS
     deriv = {c["chi"]: c["dchi_dnu"], c["G"]: c["dG_dnu"], c["dG_dnu"]: c["d2G_dnu2"],
              c["F0"]: c["dF0_dnu"], c["F1"]: c["dF1_dnu"], c["F2"]: c["dF2_dnu"], c["F3"]: c["dF3_dnu"],
@@ -282,8 +288,7 @@ def factored_d_phi(e):
     opaque = e.free_symbols & set(c.values())
     if not opaque <= set(deriv):
         raise RuntimeError(f"no nu-derivative for {sorted(map(str, opaque - set(deriv)))}")
-    d = sp.diff(e, nu) - sp.diff(e, z) / NU_M + sum((sp.diff(e, s) * deriv[s] for s in opaque), sp.S.Zero)
-    return nu * z * d
+    return sp.diff(e, nu) - sp.diff(e, z) / NU_M + sum((sp.diff(e, s) * deriv[s] for s in opaque), sp.S.Zero)
 
 
 @dataclass(frozen=True)

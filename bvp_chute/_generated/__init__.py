@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 2181f90922d96b625a77884efb34d423d794d300e22f1864bdf4e44f3485548d
+# INPUT_HASH: 73fccfc669c4ef176e09f47a8ed82f953c6c59675253891ae8e6ad2d1738a7d7
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -3,7 +3,7 @@
 chi1 and chi2 of every radial distribution of symbolic/closures.py, selected by its index k in
 NAMES (the same expressions as the chi_<name> modules); scalars only: a Python if on k.
 """
-# INPUT_HASH: ad68462e01a799f0e97b1e66b2c694009b1023da6585a26ce85e7cb53e7fd7ea
+# INPUT_HASH: d2344f1b36277a0e22c49eca6086625cfb40bf4a2b0f9a2474d7e7bf1bf8bfa1
 
 NAMES = ('ma_ahmadi', 'carnahan_starling', 'lun_savage')
 

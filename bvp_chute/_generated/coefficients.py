@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 7116ac16194ac0af2692903a3e13ae538bea993d5c9dd109d0b284295e9a6ae1
+# INPUT_HASH: 4084c47f98805bf48ca7cea526e52aaa3d98a050f78aba08faf856a69451b030
 
 from scipy.special import expit
 

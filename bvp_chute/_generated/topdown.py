@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is each wall'
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: 213c335e8b3434cc1fed4e09107b359174adc748d811bda3129fad8ecc990ef4
+# INPUT_HASH: cf272909a4399e349cf1a89d490fa7cdb38dbefd36cd69173f0bac1107985212
 
 import numpy
 

@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: 6f89c75a9d0d59ca5cf8eb5279f38a36523c0b2cbb1ccf47ee4d42f8b18ad36e
+# INPUT_HASH: ab0860ec8d0e7122931158ee6113e0b235f54ca358f55388a4308686c3d60103
 
 import numpy
 

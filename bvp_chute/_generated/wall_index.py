@@ -3,7 +3,7 @@
 The census's wall residual r and dr/dphi of every wall of symbolic/walls.py, selected by its index
 i in NAMES (the same expressions as the wall_<name> modules' wall_residual_of); scalars only.
 """
-# INPUT_HASH: d33b8b4de867ce4c42e93173ab96e4de04677ad1bba6b0cad8e8464371f2883a
+# INPUT_HASH: 01998242dbb171040bf9c568d2eadbedd494bd07c7da005715aae1c675111e71
 
 import numpy
 

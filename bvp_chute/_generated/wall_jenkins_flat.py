@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: ab6b8861a6dc74b1a6b07d6bd1d25de517372b6749479877137dc23660fdbfd8
+# INPUT_HASH: e562fc043960f1f90f3e86848a87381e570bdb255e99cf315ce1c13acabca017
 
 import numpy
 

@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: f579a06fa5882152eb59aa8721ebf005a9766a6214d2b45037b2613742e243f9
+# INPUT_HASH: 9d9ca9843f30f0281fc2a71c10945cb46e8470ce0d0228b70719a9c7506f4114
 
 import numpy
 
