@@ -2,6 +2,7 @@
 
     chute solve [SCENE] [--out DIR]      profile.csv, summary.json, profile.png
     chute census SCENE [--holdup M|LO:HI | --height H]   every steady state: states.csv, census.png
+    chute stability SCENE [--holdup M | --height H]      which of them is stable: summary.json, stability.png
     chute check SCENE                    validate only
     chute sweep SCENE --param NAME --values A:B:N [--out DIR]
     chute branch SCENE --param NAME --range A:B [--out DIR]
@@ -138,6 +139,17 @@ def _parser():
                     help="the states with H(surface_nu) = H (surface_nu: the scene's, default 1e-2)")
     _reading_flag(ce)
     _jobs_flag(ce, "the range drawn and the requested holdup side by side")
+    st = _command(sub, "stability", "the linear stability of every steady state of a scene at a holdup or height "
+                  "(the census's states, the unsteady balances linearised on Chebyshev grids); writes summary.json, "
+                  "stability.png", _SCENE)
+    st.add_argument("--holdup", type=float, default=None, metavar="M",
+                    help="the holdup (default: the scene's holdup or height)")
+    st.add_argument("--height", type=float, default=None, metavar="H",
+                    help="the states with H(surface_nu) = H (surface_nu: the scene's, default 1e-2)")
+    st.add_argument("--meshes", default=None, metavar="N1,N2,...",
+                    help="Chebyshev degrees, increasing (default 96,128,192): the growth rate must agree to "
+                    "1e-6 across them")
+    _reading_flag(st)
     c = _command(sub, "check", "validate a scene (file or name) without solving", _SCENE, out=None)
     _reading_flag(c)
     w = _command(sub, "sweep", "solve a scene over a range of one parameter, with warm starts", _SCENE)
@@ -497,6 +509,74 @@ def _cmd_census(args, run) -> int:
     for p in paths:
         print(f"  wrote {p}")
     return 0 if flowing else 1
+
+
+def _cmd_stability(args, run) -> int:
+    """Every census state at the holdup or height, with its linear stability; exit 0 when a flowing state
+    is stable, 1 when none is."""
+    from .io.stability import stability_figure
+    from .solve.census import census
+    from .studies.stability import StabilityOptions, census_stability
+    sf = _load(args)
+    sc = sf.scene
+    if args.holdup is not None and args.height is not None:
+        raise _Usage(f"--holdup = {args.holdup!r} and --height = {args.height!r} are both given; allowed: one of them")
+    if args.holdup is not None and not (math.isfinite(args.holdup) and 0 < args.holdup <= 1e6):
+        raise _Usage(f"--holdup = {args.holdup!r} is not valid; allowed: 0 < holdup <= 1e6")
+    if args.height is not None and not (math.isfinite(args.height) and 0 < args.height <= 1e6):
+        raise _Usage(f"--height = {args.height!r} is not valid; allowed: 0 < height <= 1e6")
+    opt = StabilityOptions()
+    if args.meshes is not None:
+        try:
+            opt = StabilityOptions(meshes=tuple(int(v) for v in args.meshes.split(",")))
+        except ValueError:
+            raise _Usage(f"--meshes = {args.meshes!r} is not valid; allowed: increasing integers N1,N2,... in "
+                         "[8, 2000], two or more") from None
+    if sc.wall not in _unsteady_walls():
+        raise _Usage(f"wall = {sc.wall!r} leaves the slip free: the unsteady balances cover the walls "
+                     f"{', '.join(_unsteady_walls())}")
+    if args.holdup is not None:
+        target = {"holdup": args.holdup}
+    elif args.height is not None:
+        target = {"height": args.height, "surface_nu": sc.surface_nu}
+    elif sc.holdup is not None:
+        target = {"holdup": sc.holdup}
+    else:
+        target = {"height": sc.height, "surface_nu": sc.surface_nu}
+    out = run.out_dir(args.out)
+    c = census(sc, **target)
+    pairs = census_stability(c, opt)
+    states = []
+    for st, sb in pairs:
+        d = st.summary()
+        d.update(sb.summary())
+        states.append(d)
+    rec = {"scene": sc.name, "reading": sc.model.label, "holdup": c.holdups[0] if c.height is None else None,
+           "height": c.height, "surface_nu": c.surface_nu if c.height is not None else None,
+           "states": states, "n_states": len(states), "n_stable": sum(bool(sb.stable) for _, sb in pairs),
+           "certificate": c.certificate, "meshes": list(opt.meshes), "rtol": opt.rtol}
+    rec.update(run_record(sc, sf.solver, source=sf.source, method="stability"))
+    paths = [runlog.save_figure(stability_figure(sc, pairs), out / "stability.png", dpi=120),
+             runlog.write_text(out / "summary.json", json.dumps(rec, indent=2, default=jsonable) + "\n")]
+    run.result = rec
+    where = f"holdup {c.holdups[0]:g}" if c.height is None else f"H({c.surface_nu:g}) = {c.height:g}"
+    print(f"{sc.name} ({sc.model.label}): {len(pairs)} steady state(s) at {where}; grids {opt.meshes}")
+    for k, (st, sb) in enumerate(pairs, 1):
+        verdict = "stable" if sb.stable else "unstable" if sb.stable is False else "sign not certain"
+        print(f"  state {k} ({st.verdict}): slip {st.slip_velocity:.6g}, max nu {st.max_nu:.4g}: {verdict}, growth rate "
+              f"{sb.growth_rate:.9g}, {sb.unstable_eigenvalues} unstable eigenvalue(s) [{sb.status}]")
+        for line in _wrapped(sb.message, indent="    "):
+            print(line)
+    for line in _wrapped(c.certificate):
+        print(line)
+    for p in paths:
+        print(f"  wrote {p}")
+    return 0 if any(st.flowing and sb.stable for st, sb in pairs) else 1
+
+
+def _unsteady_walls():
+    from ._generated import unsteady
+    return unsteady.WALLS
 
 
 def _wrapped(text, width=100, indent="  "):
@@ -942,7 +1022,7 @@ def _reproduce_lattice(args, run) -> int:
     return 0
 
 
-_COMMANDS = {"census": _cmd_census, "bench": _cmd_bench, "extremes": _cmd_extremes, "reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
+_COMMANDS = {"census": _cmd_census, "stability": _cmd_stability, "bench": _cmd_bench, "extremes": _cmd_extremes, "reproduce": _cmd_reproduce, "solve": _cmd_solve, "check": _cmd_check, "sweep": _cmd_sweep, "scenes": _cmd_scenes,
              "report": _cmd_report, "crosscheck": _cmd_crosscheck, "branch": _cmd_branch, "plot": _cmd_plot}
 
 
