@@ -93,6 +93,12 @@ def _solver_flags(p):
                    help="do not fall back on continuation in holdup when every start fails (faster failures)")
 
 
+def _stability_flag(p):
+    p.add_argument("--no-stability", action="store_true",
+                   help="do not compute the linear stability of the states written (growth_rate, "
+                   "unstable_eigenvalues, stable: on by default, about a second per state)")
+
+
 def _command(sub, name, help, scene=None, out="output folder (default ./out)"):
     """A subcommand with its SCENE argument (help text ``scene``; none if None) and its --out folder."""
     p = sub.add_parser(name, help=help)
@@ -130,6 +136,7 @@ def _parser():
                    help="search for every distinct steady state from a family of starts and write each "
                    "into DIR/state_K/")
     _jobs_flag(s, "with --all, the starts side by side")
+    _stability_flag(s)
     _solver_flags(s)
     ce = _command(sub, "census", "every steady state of a scene, by shooting from the free surface: at a holdup, "
                   "over a range of holdups or at a height; writes states.csv, census.png, summary.json", _SCENE)
@@ -179,6 +186,7 @@ def _parser():
     b.add_argument("--y", default="flow_rate", metavar="QUANTITY",
                    help=f"the quantity branch.png draws against the parameter, beside the slip velocity: one of "
                    f"{', '.join(BRANCH_COLUMNS)} (default flow_rate; mean_nu and height at the surface nu 1e-2)")
+    _stability_flag(b)
     _reading_flag(b)
     pl = sub.add_parser("plot", help="redraw or overlay saved results without solving: profile folders (chute "
                         "solve), sweep, branch and solve --all folders")
@@ -377,12 +385,28 @@ def _cmd_solve(args, run) -> int:
     jobs = _jobs(args)
     out = run.out_dir(args.out)
     if args.all:
-        return _solve_all(sf, opt, out, run, jobs)
+        return _solve_all(sf, opt, out, run, jobs, args)
     sol = solve(sf.scene, opt, guess=args.guess)
-    paths = write_solution(sol, out, extra=_extra(sf, opt))
-    run.result = summary_dict(sol, _extra(sf, opt))
+    extra = {**_extra(sf, opt), **_stability_fields(sol, args)}
+    paths = write_solution(sol, out, extra=extra)
+    run.result = summary_dict(sol, extra)
     _print_solution(sol, paths)
+    if extra.get("stable") is not None or sol.status == "converged":
+        verdict = {True: "stable", False: "unstable", None: "stability not certain"}[extra.get("stable")]
+        _say(f"  linear stability: {verdict} (growth rate {extra.get('growth_rate')}, "
+             f"{extra.get('unstable_eigenvalues')} unstable eigenvalue(s); {extra.get('stability_status')}); "
+             "`chute stability` for every state")
     return 0 if sol.success else 1
+
+
+def _stability_fields(sol, args) -> dict:
+    """growth_rate, unstable_eigenvalues, stable, ... of a solved state (``chute stability``'s fields, on the
+    light grids), or the same keys empty with the reason under --no-stability."""
+    from .studies.stability import LIGHT_MESHES, solution_stability
+    if getattr(args, "no_stability", False):
+        return {"growth_rate": None, "unstable_eigenvalues": None, "stable": None,
+                "stability_status": "not computed (--no-stability)"}
+    return {**solution_stability(sol).summary(), "stability_meshes": list(LIGHT_MESHES)}
 
 
 def _all_needs_holdup(sf, given) -> str:
@@ -398,7 +422,7 @@ def _all_needs_holdup(sf, given) -> str:
             f"flow.holdup: in {sf.source}, {how.format(sf.source)}")
 
 
-def _solve_all(sf, opt, out, run, jobs=1) -> int:
+def _solve_all(sf, opt, out, run, jobs=1, args=None) -> int:
     from .studies.multiplicity import find_all
     with executor_for(jobs) as ex:
         sols = find_all(sf.scene, opt, executor=ex)
@@ -409,8 +433,9 @@ def _solve_all(sf, opt, out, run, jobs=1) -> int:
           + (f" (and {others} converged state(s), not flows)" if others else ""))
     run.result = []
     for k, sol in enumerate(sols, 1):
-        paths = write_solution(sol, out / f"state_{k}", extra=_extra(sf, opt), state=k)
-        run.result.append(summary_dict(sol, {**_extra(sf, opt), "state": k}))
+        extra = {**_extra(sf, opt), **_stability_fields(sol, args)}
+        paths = write_solution(sol, out / f"state_{k}", extra=extra, state=k)
+        run.result.append(summary_dict(sol, {**extra, "state": k}))
         st = sol.state
         _say(f"  state {k} ({sol.verdict}, {st.regime}, start {sol.guess}): flow rate {st.flow_rate:.6g}, "
               f"slip {st.slip_velocity:.6g}, max nu {st.max_nu:.4g}, H(1e-2) {st.height[1e-2]:.4g}; "
@@ -653,10 +678,16 @@ def _cmd_branch(args, run) -> int:
             return 1
     br = follow_both(start, args.param, lo, hi, max_points=args.max_points, options=replace(opt, continuation=False))
     label = sf.scene.model.label
+    exchange = None
+    if not args.no_stability:
+        from .studies.stability import LIGHT_MESHES, branch_stability
+        exchange = {"meshes": list(LIGHT_MESHES), "folds": branch_stability(br)}
     paths = [write_branch_csv(br, out / "branch.csv"),
-             write_branch_json(br, out / "branch.json", scene=sf.scene.name, reading=label, start=start),
+             write_branch_json(br, out / "branch.json", scene=sf.scene.name, reading=label, start=start,
+                               extra=None if exchange is None else {"stability": exchange}),
              plot_branch(br, out / "branch.png", title=sf.scene.name, y=args.y, reading=label)]
     run.result = {"param": args.param, "points": len(br.points), "stop_reason": br.stop_reason, "folds": br.folds,
+                  "stability": exchange,
                    "classes": {v: sum(p.solution.verdict == v for p in br.points)
                                for v in ADMISSIBILITY_CLASSES}}
     counts = ", ".join(f"{sum(p.solution.verdict == v for p in br.points)} {v}"
@@ -664,10 +695,14 @@ def _cmd_branch(args, run) -> int:
     _say(f"{sf.scene.name}: {len(br.points)} points in {args.param} from {v0:g} "
           f"({start.state.regime} {start.verdict} start; {counts}), {br.wall_time_s:.1f} s; "
           f"stopped: {br.stop_reason}")
-    for f in br.folds:
+    for k, f in enumerate(br.folds):
+        ex = "" if exchange is None else (lambda e: "; stability not known on both sides" if e["exchange"] is None else
+                                          f"; unstable eigenvalues {e['counts'][0]} -> {e['counts'][1]}"
+                                          + ("" if e["exchange"] else " (NO exchange of stability: check)"))(
+                                              exchange["folds"][k])
         _say(f"  fold at {args.param} = {f['value']:.6g} (accuracy {f['accuracy']:.1e}), on a {f['verdict']} "
               f"part of the branch: flow rate {f['flow_rate']:.6g}, slip {f['slip_velocity']:.4g}, "
-              f"max nu {f['max_nu']:.4g}")
+              f"max nu {f['max_nu']:.4g}{ex}")
     for p in paths:
         print(f"  wrote {p}")
     return 0

@@ -318,9 +318,10 @@ def branch_figure(branch, y: str = "flow_rate", title: str | None = None, name: 
                   reading: str = "") -> Figure:
     """A bifurcation diagram: ``y`` (a key of ``BRANCH_Y``) and the slip velocity against the parameter.
 
-    The two arms (followed down and up from the start) in two colours, the start marked, each
-    fold marked and labelled; the line is broken where consecutive points lie far apart;
-    points that are not flows are grey crosses on a dashed grey line.
+    The two arms (followed down and up from the start) in two colours, solid where the state is
+    linearly stable, dashed where it is unstable, dotted where its stability is not known (the
+    ``stable`` column); the start marked, each fold marked and labelled; the line is broken where
+    consecutive points lie far apart; points that are not flows are grey crosses on a dashed grey line.
     """
     b = branch if isinstance(branch, BranchData) else branch_data(branch, name, reading)
     name, reading = b.name or name, b.reading or reading
@@ -334,13 +335,20 @@ def branch_figure(branch, y: str = "flow_rate", title: str | None = None, name: 
     fig = _figure(figsize=(11, 4.4))
     axes = fig.subplots(1, 2)
     arms = [("down from start", "C1", s <= 0), ("up from start", "C0", s >= 0)]
+    stab = np.asarray(b.columns.get("stable", np.full(len(x), np.nan)), dtype=float)
+    kinds = (("-", stab == 1, ""), ("--", stab == 0, ", unstable"), (":", ~np.isfinite(stab), ", stability not known"))
     for ax, q, yv in zip(axes, (y, second), cols):
         for lab, colour, arm in arms:
-            first = True
-            for run in _segments(arm & flowing, breaks):
-                ax.plot(x[run], yv[run], "-", color=colour, lw=1.4, marker=".", ms=3,
-                        label=lab if first else None)
-                first = False
+            for ls, kind, words in kinds:
+                first = True
+                keep = arm & flowing
+                for run in _segments(keep & kind, breaks):
+                    nxt = run[-1] + 1            # join the next point (of another kind) so the arm is unbroken
+                    if nxt < len(x) and keep[nxt] and run[-1] not in breaks:
+                        run = run + [nxt]
+                    ax.plot(x[run], yv[run], ls, color=colour, lw=1.4, marker=".", ms=3,
+                            label=(lab + words) if first else None)
+                    first = False
         first = True
         for run in _segments(~flowing, breaks):
             ax.plot(x[run], yv[run], "--", color=GREY, lw=1, marker="x", ms=4,

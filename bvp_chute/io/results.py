@@ -165,7 +165,7 @@ def write_branch_csv(branch, path: Path) -> Path:
     return p
 
 
-def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", start=None) -> Path:
+def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", start=None, extra=None) -> Path:
     """branch.json: what branch.csv does not say (the scene, the reading, the folds located
     between the points, why each direction stopped), for ``chute plot`` and for a reader."""
     rec = {"scene": scene, "reading": reading, "param": branch.param, "folds": branch.folds,
@@ -173,6 +173,7 @@ def write_branch_json(branch, path: Path, scene: str = "", reading: str = "", st
     if start is not None:
         rec["start"] = {"value": float(getattr(start.scene, branch.param)), "class": start.verdict,
                         "regime": start.state.regime if start.state is not None else None, "guess": start.guess}
+    rec.update(extra or {})
     return runlog.write_text(path, json.dumps(rec, indent=2, default=jsonable) + "\n")
 
 

@@ -232,21 +232,27 @@ class Steady:
 
 
 def initial_from_solution(cols: Columns, sol) -> np.ndarray:
-    """The collocation profile ``sol`` (overburden formulation) on the nodes: m = M exp(-x); above its
-    truncation x_top the isothermal dilute tail (w, u constant, G(nu) w^2 = m cos(alpha))."""
+    """A steady profile ``sol`` (a converged Solution, either formulation) on the nodes: m = N/cos(alpha)
+    at each of its points; the overburden formulation's spline is evaluated at x = ln(M/m), the height
+    formulation's nodes are interpolated in ln m (Newton on the grid converges from either); above the
+    profile's top the isothermal dilute tail (w, u constant, G(nu) w^2 = m cos(alpha))."""
     P = cols.P
-    pr = sol.profiles
-    if pr is None or pr.formulation != "overburden":
-        raise ValueError("the profile must be an overburden-formulation Solution with its profiles")
+    pr = getattr(sol, "profiles", None)
     m = cols.m
     with np.errstate(divide="ignore"):
         x = np.log(cols.M / np.maximum(m, 1e-300))
-    xt = float(pr.s[-1])
-    inside = x <= xt
-    from .solution import fields
-    st = fields(P, pr.states(np.minimum(x, xt)))
-    nu, u, w = np.array(st["nu"]), np.array(st["u"]), np.array(st["w"])
-    top = ~inside
+    if pr is not None and pr.formulation == "overburden":
+        from .solution import fields
+        xt = float(pr.s[-1])
+        st = fields(P, pr.states(np.minimum(x, xt)))
+        nu, u, w = np.array(st["nu"]), np.array(st["u"]), np.array(st["w"])
+    elif getattr(sol, "N", None) is not None and len(sol.N) > 1:
+        xs = np.log(cols.M * P.cos_a / np.asarray(sol.N, dtype=float))     # increasing from the wall
+        xt = float(xs[-1])
+        nu, u, w = (np.interp(np.minimum(x, xt), xs, np.asarray(getattr(sol, k), dtype=float)) for k in ("nu", "u", "w"))
+    else:
+        raise ValueError("the profile must be a converged Solution (its profiles or its node fields)")
+    top = x > xt
     F00 = float(P.coefficients_nu(np.array([0.0]))["F0"][0])
     nu[top] = m[top] * P.cos_a / (F00 * w[top] ** 2)
     nu[0] = 0.0

@@ -48,6 +48,7 @@ class BranchPoint:
     s: float                     # arclength from the start (weighted norm)
     solution: Solution
     fold: bool = False           # lambda turns back at this point
+    stability: object = None     # its linear stability, when computed (studies.stability.branch_stability)
 
 
 @dataclass
@@ -62,8 +63,9 @@ class Branch:
     wall_time_s: float = 0.0
 
     def table(self):
-        """Rows (arclength, param, fields..., H(1e-2), H(1e-3), mean nu(1e-3), mean nu(1e-2), fold,
-        class) for CSV output.
+        """Rows (arclength, param, fields..., H(1e-2), H(1e-3), mean nu(1e-3), mean nu(1e-2), growth rate,
+        unstable eigenvalues, stable (1, 0; empty where not computed or not certain), fold, class) for CSV
+        output.
 
         Every converged point is listed with the scalars of its state, in arclength order,
         the refined fold points among them (``fold`` 1; the branch points themselves 0);
@@ -73,15 +75,19 @@ class Branch:
         rows = []
         for p in sorted(self.points + self.fold_rows, key=lambda q: q.s):
             st = p.solution.state
+            sb = p.stability
+            stab = ([math.nan] * 3 if sb is None else
+                    [sb.growth_rate, float(sb.unstable_eigenvalues) if sb.status != "failed" else math.nan,
+                     math.nan if sb.stable is None else float(sb.stable)])
             rows.append([p.s, p.value] + [getattr(st, f) for f in BRANCH_FIELDS]
-                        + [st.height[1e-2], st.height[1e-3], st.mean_nu[1e-3], st.mean_nu[1e-2],
-                           int(p in self.fold_rows), p.solution.verdict])
+                        + [st.height[1e-2], st.height[1e-3], st.mean_nu[1e-3], st.mean_nu[1e-2]] + stab
+                        + [int(p in self.fold_rows), p.solution.verdict])
         return rows
 
     @property
     def header(self):
         return ["arclength", self.param, *BRANCH_FIELDS, "height_0.01", "height_0.001", "mean_nu_0.001",
-                "mean_nu_0.01", "fold", "class"]
+                "mean_nu_0.01", "growth_rate", "unstable_eigenvalues", "stable", "fold", "class"]
 
 
 class _Rows:

@@ -31,13 +31,20 @@ import scipy.linalg as sla
 
 from ..model import Scene
 from ..solve.problem import Problem
+from .._generated.unsteady import WALLS as UNSTEADY_WALLS
 from ..solve.unsteady import Columns, initial_from_solution
 
 #: the Chebyshev degrees by default: the growth rate must agree to rtol across the last two refinements
 MESHES = (96, 128, 192)
+#: the lighter grids ``chute solve`` and ``chute branch`` use for every state they write (about a fifth
+#: of the work; figures 9-10's states agree to 1e-6 on them too, see tests/test_stability.py)
+LIGHT_MESHES = (48, 64, 96)
 #: an eigenvalue that changes by less than this (relative) over every refinement is discrete; the
 #: continuum's grid eigenvalues move by O(1) (they sit near s_loc at the nodes, which move)
 SEPARATION = 1e-3
+#: the absolute resolution of an eigenvalue near 0, in (g/d)^(1/2): a change below ATOL counts as SEPARATION
+#: relative (the continuum's grid eigenvalues near 0 move by amounts of their own size, far above it)
+ATOL = 1e-10
 
 
 @dataclass(frozen=True)
@@ -157,9 +164,10 @@ def local_relaxation(cols: Columns, y) -> np.ndarray:
 
 
 def _match(ref, other):
-    """For each of ``ref``, the relative distance to the nearest of ``other``."""
+    """For each of ``ref``, the distance to the nearest of ``other``, relative to max(|ref|, ATOL / SEPARATION)
+    (an eigenvalue crossing zero at a fold is as well resolved as any: its error is absolute)."""
     d = np.abs(ref[:, None] - other[None, :])
-    return np.min(d, axis=1) / np.maximum(np.abs(ref), 1e-300)
+    return np.min(d, axis=1) / np.maximum(np.abs(ref), ATOL / SEPARATION)
 
 
 def state_stability(scene: Scene, holdup: float, solution, slip: float | None = None,
@@ -179,9 +187,12 @@ def state_stability(scene: Scene, holdup: float, solution, slip: float | None = 
     options : StabilityOptions, optional
     """
     opt = options or StabilityOptions()
-    if solution is None or getattr(solution, "profiles", None) is None:
+    if solution is None or (getattr(solution, "profiles", None) is None and len(getattr(solution, "N", ())) < 2):
         return _failed("the state has no collocation profile to start from (census polish off or failed)", options=opt)
     P = Problem.from_scene(scene, holdup)
+    if scene.wall not in UNSTEADY_WALLS:
+        return _failed(f"wall = {scene.wall!r} leaves the slip free: the unsteady balances cover the walls "
+                       f"{', '.join(UNSTEADY_WALLS)}", options=opt)
     spectra, by_mesh, last = [], [], None
     for n in opt.meshes:
         cols = Columns(P, n)
@@ -232,7 +243,8 @@ def state_stability(scene: Scene, holdup: float, solution, slip: float | None = 
     moving = ev[~discrete]
     in_ess = (np.abs(moving.imag) <= 1e-6 * scale) & (moving.real <= 0.0) & (moving.real >= ess[0] * (1 + 1e-6) - 1e-12)
     above = moving[~in_ess & (moving.real > lead.real)]
-    sign_sure = abs(lead.real) > 10 * change[i0] * abs(lead)
+    moved = change[i0] * max(abs(lead), ATOL / SEPARATION)        # its absolute change over the grids
+    sign_sure = abs(lead.real) > 10 * moved
     if above.size:
         z = above[np.argmax(above.real)]
         status, msg = "unresolved", (f"eigenvalue {z:.6g}, above the leading discrete one, moves by more than "
@@ -264,5 +276,39 @@ def census_stability(census, options: StabilityOptions | None = None) -> list:
             for st in census.states]
 
 
-__all__ = ["MESHES", "Mode", "Stability", "StabilityOptions", "census_stability", "local_relaxation",
+def solution_stability(sol, options: StabilityOptions | None = None) -> Stability:
+    """The stability of a Solution of ``solve`` or of a branch point (a converged steady state, flowing or
+    not), on ``LIGHT_MESHES`` unless ``options`` say otherwise; ``failed`` with the reason when there is no
+    converged state."""
+    opt = options or StabilityOptions(meshes=LIGHT_MESHES)
+    if sol.status != "converged":
+        return _failed(f"no steady state to linearise about (solve status {sol.status})", options=opt)
+    return state_stability(sol.scene, sol.holdup, sol, sol.slip_velocity if sol.success else None, opt)
+
+
+def branch_stability(branch, options: StabilityOptions | None = None) -> list:
+    """Attach the stability of every point of a :class:`~bvp_chute.studies.branch.Branch` (its points and
+    fold refinements: ``BranchPoint.stability``) and check the exchange of stability at each fold: the
+    points nearest the fold on either side (in arclength) must differ in ``unstable_eigenvalues`` by an odd
+    number.  Returns, per fold, dict(value, exchange: bool or None, counts: (before, after))."""
+    pts = sorted(branch.points + branch.fold_rows, key=lambda q: q.s)
+    for p in pts:
+        p.stability = solution_stability(p.solution, options)
+    out = []
+    for f in branch.folds:
+        # where the branch turns: its refined fold point nearest the fold's value (else the nearest point)
+        cand = branch.fold_rows or pts
+        s_f = min(cand, key=lambda q: abs(q.value - f["value"])).s
+        sure = [q for q in pts if q.stability.stable is not None]
+        before = [q for q in sure if q.s < s_f]
+        after = [q for q in sure if q.s > s_f]
+        if not before or not after:
+            out.append({"value": f["value"], "exchange": None, "counts": None})
+            continue
+        a, b = before[-1].stability.unstable_eigenvalues, after[0].stability.unstable_eigenvalues
+        out.append({"value": f["value"], "exchange": (abs(a - b) % 2 == 1), "counts": (a, b)})
+    return out
+
+
+__all__ = ["LIGHT_MESHES", "MESHES", "Mode", "Stability", "StabilityOptions", "branch_stability", "census_stability", "local_relaxation", "solution_stability",
            "state_stability"]
