@@ -25,6 +25,7 @@ Modules, imported one way (helpers, then sections, then this entry point):
 ``system``        §6 the first-order system the solver integrates
 ``census``        §6, continued: the census system from the free surface down
 ``walls``         §6, continued: the registry of walls, each derived from its own laws
+``unsteady``      §6, continued: the unsteady balances in the mass coordinate (stability, transient)
 ``readings``      §7 the named readings of the printed wall terms
 ``errata``        §8 the errata table (rows added by the sections above), §9 all checks
 """
@@ -43,6 +44,7 @@ from .numerics import section_numerics
 from .readings import section_readings
 from .system import section_system
 from .wall import section_wall
+from .unsteady import section_unsteady
 from .walls import section_walls
 
 __all__ = ["TITLE", "build_report", "write_report"]
@@ -69,6 +71,7 @@ def build_report():
     section_system(doc, R)
     section_census(doc, R)
     section_walls(doc, R)
+    section_unsteady(doc, R)
     section_readings(doc, R)
     section_errata(doc, R)
     section_summary(doc)

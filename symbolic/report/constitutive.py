@@ -50,7 +50,9 @@ def section_constitutive(doc: Doc, R: Results):
     R.erratum(
         "N1", "(7)", "bulk term $\\frac23\\rho k^{1/2}\\partial u_k/\\partial x_k$", "a viscosity ($\\propto\\rho_0 d$) "
         "is needed for a stress", f"dimension of printed term / stress: $\\mathrm{{{R['7']['dep']}}}$; for (24) "
-        f"$\\partial u_k/\\partial x_k = {L(R['7']['div'])}$.", "No effect on the model.")
+        f"$\\partial u_k/\\partial x_k = {L(R['7']['div'])}$.", "No effect on the steady model; the unsteady "
+        "balances (stability, the model's transient) read it as $\\tfrac23\\beta k^{1/2}$, a traceless deviator "
+        "(§6, the unsteady balances).")
 
     # (25) sign convention ------------------------------------------------------
     Ssym, Nsym, Keta, eps = Pm.S, Pm.N, Pm.K_eta, Pm.eps_hat
