@@ -356,6 +356,43 @@ def closure_section(cases: dict) -> list:
     return lines
 
 
+def stability_section(cases: dict) -> list:
+    """Every state of every case with its linear stability (growth rate of the leading discrete eigenvalue,
+    how many are unstable), and per case which of its states a chute could show."""
+    lines = ["Each state's linear stability (`bvp_chute.studies.stability`: the unsteady balances in the mass "
+             "coordinate, derived in `docs/derivation.md` (the unsteady balances), linearised on Chebyshev grids "
+             "48/64/96): the growth rate s of the leading discrete eigenvalue in (g/d)^1/2 and the number of "
+             "unstable ones. Every stable state has beside its discrete spectrum the free surface's continuum, which "
+             "reaches 0 from below (perturbations of the dilute top decay slowly, not exponentially); `unresolved` "
+             "means the leading eigenvalue agrees only to 1e-3 across the grids (its sign is still shown where it is "
+             "certain). The paper reports one profile per case and says nothing of stability.", "",
+             "| case | reading | state | class | slip | H(1e-2) | growth rate s | unstable | stable |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    counts = {}
+    for rd, by in cases.items():
+        for case, _ in _distinct(by):
+            stable_flows = 0
+            for i, s in enumerate(case.states):
+                sb = s.stability or {}
+                g = sb.get("growth_rate")
+                st = sb.get("stable")
+                word = "-" if not sb else ("yes" if st else "no" if st is False else "not certain")
+                if sb.get("stability_status") not in (None, "converged"):
+                    word += f" ({sb.get('stability_status')})"
+                if st and s.flowing:
+                    stable_flows += 1
+                lines.append(f"| {case.scene} | `{rd}` | {i + 1} | {s.verdict} | {_f(s.slip_velocity, '.4g')} | "
+                             f"{_f(s.height['0.01'], '.4g')} | {'-' if g is None else f'{g:.4g}'} | "
+                             f"{sb.get('unstable_eigenvalues', '-')} | {word} |")
+            counts.setdefault(rd, []).append((case.scene, len(case.states), stable_flows))
+    lines += [""]
+    for rd, rows in counts.items():
+        multi = [f"{n} ({k} states, {f} stable flow{'s' if f != 1 else ''})" for n, k, f in rows if k > 1]
+        lines.append(f"- `{rd}`: {sum(f for _, _, f in rows)} stable flowing state(s) in {len(rows)} case(s); "
+                     f"cases with several states: {', '.join(multi) if multi else 'none'}.")
+    return lines
+
+
 def errata_section(cases: dict) -> list:
     lines = ["Each open switch of the reading flipped alone, each flowing state re-solved at its holdup from "
              "itself (warm start); the change of H(1e-2) and slip. The erratum numbers are those of the "
@@ -499,6 +536,7 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
     if scan is not None:
         lines += ["## Existence without the solver: the alpha window of figure 3's walls", ""]
         lines += existence_section(scan, f"{FIGDIR}/existence_fig3_walls.png") + [""]
+    lines += ["## Stability: which state a chute would show", ""] + stability_section(cases) + [""]
     lines += ["## Robustness to the closure", ""] + closure_section(cases) + [""]
     lines += ["## How much each erratum choice moves the results", ""] + errata_section(cases) + [""]
     if walls is not None:

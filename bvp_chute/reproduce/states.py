@@ -52,12 +52,13 @@ from ..solve.problem import Problem
 from ..solve.solution import FLOW_FIELDS, NODE_FIELDS, ByNu, FlowScalars, nu_key
 from ..solve.census import CLASSES, census
 from ..studies.multiplicity import find_all
+from ..studies.stability import solution_stability
 from ..studies.warned import recording
 from .metrics import shape_metrics
 
 PRESETS = ("derived", "printed", "printed_wall", "paper_fit")
 #: Bump when what a CaseResult holds changes (invalidates the cache).
-CACHE_VERSION = 13
+CACHE_VERSION = 14
 #: The report's verdicts must not depend on the machine's load: no wall-clock budgets here
 #: (the node cap of cold starts, SolverOptions.start_max_nodes, stays: it does not depend on load).
 OPTIONS = SolverOptions(attempt_seconds=1e6, time_budget=1e6)
@@ -109,6 +110,9 @@ class StateRecord(FlowScalars):
     near_packed : dict
         The share of the holdup within 1 %, 0.1 % and 0.01 % of nu_m, keyed "0.01", "0.001",
         "0.0001" (:data:`bvp_chute.solve.admissibility.NEAR_PACKED_GAPS`).
+    stability : dict
+        Its linear stability (``Stability.summary()`` of :mod:`bvp_chute.studies.stability`, on the light
+        grids): growth_rate, unstable_eigenvalues, stable, ...; empty for a static record.
     """
 
     verdict: str
@@ -121,6 +125,7 @@ class StateRecord(FlowScalars):
     errata: dict = field(default_factory=dict, repr=False)
     trends: dict = field(default_factory=dict, repr=False)
     near_packed: dict = field(default_factory=dict)
+    stability: dict = field(default_factory=dict)
 
     @property
     def flowing(self) -> bool:
@@ -490,7 +495,7 @@ def _extras(sol, scene: Scene, opt, trends=True):
 _PKG = Path(__file__).resolve().parents[1]
 #: The model and solver code a CaseResult depends on: a change to any of it invalidates the
 #: cache (a change to what a CaseResult records is marked by bumping CACHE_VERSION).
-CODE_PARTS = ("_generated", "model", "solve", "studies/multiplicity.py")
+CODE_PARTS = ("_generated", "model", "solve", "studies/multiplicity.py", "studies/stability.py")
 
 
 @functools.lru_cache(maxsize=1)
@@ -535,7 +540,7 @@ def solve_case(scene: Scene, reading: str, same_as=(), opt: SolverOptions | None
         sols, statics, note = find_states(sc, opt)
         recs = []
         for s in sols:
-            r = record(s)
+            r = dataclasses.replace(record(s), stability=solution_stability(s).summary())
             if s.success and extras:
                 r = dataclasses.replace(r, **_extras(s, sc, opt, trends))
             recs.append(r)
