@@ -75,6 +75,9 @@ COMMANDS = {
              "combined_figure runs it in process"),
     ("README.md", "chute census fig9 --holdup 0.1:20 --out census"):
         slow("the census of a whole scene (several seconds); test_census_cli.py runs chute census fig9 in process"),
+    ("README.md", "chute stability fig10 --out stab"):
+        slow("the census and three grids' spectra of two states (several seconds); test_stability.py runs "
+             "chute stability fig10 in process"),
     ("README.md", "chute census fig9 --out census"):
         slow("the census at a holdup and the range drawn; test_census_cli.py runs it in process"),
     ("README.md", "chute census fig9 --holdup 0.1:20 --out census20"):
@@ -84,6 +87,11 @@ COMMANDS = {
     ("README.md", "chute census fig11_alpha17 --reading printed_wall --height 20 --out c17"):
         slow("a height census; test_solver.py::test_height_target_end_to_end runs it through solve; exit 1: "
              "its one state at H(1e-2) = 20 is a near-packed column (holdup 12.75), not a flow", rc=1),
+    ("README.md", "chute stability fig10 --out stab10"):
+        fast(),
+    ("README.md", "chute branch fig10 --param holdup --range 6:9 --out br10"):
+        slow("a branch of 46 points, each with its spectrum (over a minute); test_stability.py checks the "
+             "exchange of stability at both folds and test_branch.py the branch itself"),
     ("README.md", "chute plot out"): fast(),
     ("README.md", "chute plot out sweep --out both.png"): fast(),
     ("README.md", "chute scenes"): fast(),
