@@ -273,6 +273,9 @@ def case_rows(name: str, meta: dict, reading: str, scene: Scene, found: dict) ->
         row = dict(base, state=i, model_class=rec.verdict, source=source, guess=rec.guess,
                    reason="; ".join(rec.reasons))
         row["model_u_top"] = m["u_top"]
+        sb = getattr(rec, "stability", None) or {}
+        row["model_stable"] = sb.get("stable")
+        row["model_growth_rate"] = sb.get("growth_rate", math.nan) if sb.get("growth_rate") is not None else math.nan
         row["model_H_1e-3"] = m["H_1e-3"]
         row["model_max_nu"] = m["max_nu"]
         for q in QUANTITIES:
@@ -286,7 +289,8 @@ def case_rows(name: str, meta: dict, reading: str, scene: Scene, found: dict) ->
         why = found["search_note"] or "no state"
         why += f"; strategy solve: {st['status']}: {st['message']}"
         row = dict(base, state=0, model_class="none", source="", guess="", reason=why,
-                   model_u_top=math.nan, **{"model_H_1e-3": math.nan, "model_max_nu": math.nan})
+                   model_u_top=math.nan, model_stable=None, model_growth_rate=math.nan,
+                   **{"model_H_1e-3": math.nan, "model_max_nu": math.nan})
         for q in QUANTITIES:
             row[f"model_{q}"] = math.nan
             row[f"dem_{q}"] = dem[q]
@@ -299,7 +303,8 @@ def case_rows(name: str, meta: dict, reading: str, scene: Scene, found: dict) ->
 COLUMNS = (["case", "dem_verdict", "alpha_deg", "mu", "r", "wall", "reading", "s_hat", "d_hat", "r_w", "mu_w",
             "dem_holdup", "model_holdup", "state", "model_class", "source", "guess"]
            + [f"{k}_{q}" for q in QUANTITIES for k in ("model", "dem", "rel")]
-           + ["model_u_top", "dem_u_at_eta0", "model_H_1e-3", "model_max_nu", "strategy_status",
+           + ["model_u_top", "dem_u_at_eta0", "model_H_1e-3", "model_max_nu", "model_stable", "model_growth_rate",
+              "strategy_status",
               "strategy_verdict", "energy_bound", "reason"])
 
 
@@ -441,7 +446,10 @@ def _rows_of(doc, case, rd):
 
 def _class_cell(r):
     if r["model_class"] != "none":
-        return r["model_class"]
+        st = r.get("model_stable")
+        g = r.get("model_growth_rate")
+        g = f", s = {g:.3g}" if isinstance(g, float) and math.isfinite(g) else ""
+        return r["model_class"] + ("" if st is None else f" ({'stable' if st else 'unstable'}{g})")
     st = r["strategy_status"]
     return f"no steady state (census; the starts: {st})" if st else "no steady state (census)"
 
