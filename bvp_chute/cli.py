@@ -96,7 +96,7 @@ def _solver_flags(p):
 def _stability_flag(p):
     p.add_argument("--no-stability", action="store_true",
                    help="do not compute the linear stability of the states written (growth_rate, "
-                   "unstable_eigenvalues, stable: on by default, about a second per state)")
+                   "unstable_eigenvalues, stable: on by default, grids 32/48/64, a fraction of a second per state)")
 
 
 def _command(sub, name, help, scene=None, out="output folder (default ./out)"):
@@ -402,11 +402,11 @@ def _cmd_solve(args, run) -> int:
 def _stability_fields(sol, args) -> dict:
     """growth_rate, unstable_eigenvalues, stable, ... of a solved state (``chute stability``'s fields, on the
     light grids), or the same keys empty with the reason under --no-stability."""
-    from .studies.stability import LIGHT_MESHES, solution_stability
+    from .studies.stability import LIGHT_MESHES, LIGHT_RTOL, solution_stability
     if getattr(args, "no_stability", False):
         return {"growth_rate": None, "unstable_eigenvalues": None, "stable": None,
                 "stability_status": "not computed (--no-stability)"}
-    return {**solution_stability(sol).summary(), "stability_meshes": list(LIGHT_MESHES)}
+    return {**solution_stability(sol).summary(), "stability_meshes": list(LIGHT_MESHES), "stability_rtol": LIGHT_RTOL}
 
 
 def _all_needs_holdup(sf, given) -> str:
@@ -680,8 +680,8 @@ def _cmd_branch(args, run) -> int:
     label = sf.scene.model.label
     exchange = None
     if not args.no_stability:
-        from .studies.stability import LIGHT_MESHES, branch_stability
-        exchange = {"meshes": list(LIGHT_MESHES), "folds": branch_stability(br)}
+        from .studies.stability import LIGHT_MESHES, LIGHT_RTOL, branch_stability
+        exchange = {"meshes": list(LIGHT_MESHES), "rtol": LIGHT_RTOL, "folds": branch_stability(br)}
     paths = [write_branch_csv(br, out / "branch.csv"),
              write_branch_json(br, out / "branch.json", scene=sf.scene.name, reading=label, start=start,
                                extra=None if exchange is None else {"stability": exchange}),

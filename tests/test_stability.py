@@ -129,7 +129,7 @@ def test_a_state_without_a_profile_fails_with_a_reason():
 
 def test_cli_stability_json(tmp_path, capsys):
     from bvp_chute.cli import main
-    rc = main(["stability", "fig10", "--out", str(tmp_path / "o"), "--json", "--meshes", "64,96,128"])
+    rc = main(["stability", "fig10", "--out", str(tmp_path / "o"), "--json", "--meshes", "32,48,64"])
     doc = json.loads(capsys.readouterr().out)["result"]
     assert rc == 0
     assert [s["stable"] for s in doc["states"]] == [True, False]

@@ -361,10 +361,10 @@ def stability_section(cases: dict) -> list:
     how many are unstable), and per case which of its states a chute could show."""
     lines = ["Each state's linear stability (`bvp_chute.studies.stability`: the unsteady balances in the mass "
              "coordinate, derived in `docs/derivation.md` (the unsteady balances), linearised on Chebyshev grids "
-             "48/64/96): the growth rate s of the leading discrete eigenvalue in (g/d)^1/2 and the number of "
+             "32/48/64, the growth rate to 1e-5): the growth rate s of the leading discrete eigenvalue in (g/d)^1/2 and the number of "
              "unstable ones. Every stable state has beside its discrete spectrum the free surface's continuum, which "
              "reaches 0 from below (perturbations of the dilute top decay slowly, not exponentially); `unresolved` "
-             "means the leading eigenvalue agrees only to 1e-3 across the grids (its sign is still shown where it is "
+             "means the leading eigenvalue agrees only to 1e-3 (not 1e-5) across the grids (its sign is still shown where it is "
              "certain). The paper reports one profile per case and says nothing of stability.", "",
              "| case | reading | state | class | slip | H(1e-2) | growth rate s | unstable | stable |",
              "|---|---|---|---|---|---|---|---|---|"]

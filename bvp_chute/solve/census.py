@@ -333,6 +333,8 @@ def _dip_crosses(lw3, r3):
     return (np.sign(rv) != np.sign(rb)) or abs(rv) < 0.25 * abs(rb) and a < xv < c
 
 
+#: a fold within this relative distance of the range's ends is the curve leaving the range: dropped
+FOLD_EDGE = 1e-6
 #: the edge of a blow-up is looked at this many times, EDGE_POINTS trajectories each time
 EDGE_LEVELS, EDGE_POINTS = 5, 15
 #: points per bracket in the refinement: Chebyshev-Lobatto nodes in ln w_top
@@ -1224,7 +1226,10 @@ def _range_family(td, lo, hi, opt, nus=SURFACE_NUS):
 def _census_range(scene, lo, hi, opt, solver):
     td = TopDown(scene)
     fam, curves, by_key, ends = _range_family(td, lo, hi, opt)
-    folds = _folds(td, curves, fam.lw, fam.per, opt)
+    # an extremum of the depth at the range's edge is where a curve leaves the range (the zeros beyond it
+    # are not searched), not a fold
+    folds = [f for f in _folds(td, curves, fam.lw, fam.per, opt)
+             if lo * (1 + FOLD_EDGE) < f.holdup < hi * (1 - FOLD_EDGE)]
     curve = _curve_table(by_key, curves)
     cert = (f"zero curves of the wall residual for holdups {lo:g}-{hi:g} and w_top in [{math.exp(fam.lw[0]):.3g}, "
             f"{math.exp(fam.lw[-1]):.3g}] ({fam.size + 2} trajectories, {len(curves)} curve(s), {len(folds)} "

@@ -36,9 +36,11 @@ from ..solve.unsteady import Columns, initial_from_solution
 
 #: the Chebyshev degrees by default: the growth rate must agree to rtol across the last two refinements
 MESHES = (96, 128, 192)
-#: the lighter grids ``chute solve`` and ``chute branch`` use for every state they write (about a fifth
-#: of the work; figures 9-10's states agree to 1e-6 on them too, see tests/test_stability.py)
-LIGHT_MESHES = (48, 64, 96)
+#: the lighter grids ``chute solve`` and ``chute branch`` use for every state they write, and the agreement
+#: they ask of the growth rate (a few per cent of the work of MESHES; figures 9-10's states agree to 3e-6 on
+#: them, validation/results/stability_convergence.md)
+LIGHT_MESHES = (32, 48, 64)
+LIGHT_RTOL = 1e-5
 #: an eigenvalue that changes by less than this (relative) over every refinement is discrete; the
 #: continuum's grid eigenvalues move by O(1) (they sit near s_loc at the nodes, which move)
 SEPARATION = 1e-3
@@ -278,9 +280,9 @@ def census_stability(census, options: StabilityOptions | None = None) -> list:
 
 def solution_stability(sol, options: StabilityOptions | None = None) -> Stability:
     """The stability of a Solution of ``solve`` or of a branch point (a converged steady state, flowing or
-    not), on ``LIGHT_MESHES`` unless ``options`` say otherwise; ``failed`` with the reason when there is no
+    not), on ``LIGHT_MESHES`` with ``LIGHT_RTOL`` unless ``options`` say otherwise; ``failed`` with the reason when there is no
     converged state."""
-    opt = options or StabilityOptions(meshes=LIGHT_MESHES)
+    opt = options or StabilityOptions(meshes=LIGHT_MESHES, rtol=LIGHT_RTOL)
     if sol.status != "converged":
         return _failed(f"no steady state to linearise about (solve status {sol.status})", options=opt)
     return state_stability(sol.scene, sol.holdup, sol, sol.slip_velocity if sol.success else None, opt)
@@ -310,5 +312,5 @@ def branch_stability(branch, options: StabilityOptions | None = None) -> list:
     return out
 
 
-__all__ = ["LIGHT_MESHES", "MESHES", "Mode", "Stability", "StabilityOptions", "branch_stability", "census_stability", "local_relaxation", "solution_stability",
+__all__ = ["LIGHT_MESHES", "LIGHT_RTOL", "MESHES", "Mode", "Stability", "StabilityOptions", "branch_stability", "census_stability", "local_relaxation", "solution_stability",
            "state_stability"]
