@@ -238,3 +238,43 @@ def test_invalid_input_is_refused_before_any_work():
         TR.integrate(sc, y0, 1.0, columns=cols, t_save=[0.5, 0.2])
     with pytest.raises(ValueError, match="w0 = 0"):
         TR.rest_start(cols, 0.29, 0.0, 0.1)
+
+
+# ---------------------------------------------------------------------------------------------
+# where the transients go (validation/dem/transient.py runs them at more grids and starts)
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_from_rest_figure_9_lands_on_its_census_state():
+    """The DEM's start (u = 0, uniform nu = 0.289, w = 0.212) on figure 9's scene: the column collapses,
+    then accelerates and dilates onto the one steady state the census finds (slip, mean velocity and
+    H(1e-2) to 1e-4 by t = 8000)."""
+    from bvp_chute.solve.census import census
+    sc = scenes.builtin("fig9")
+    (st,) = census(sc).states
+    cols = Columns(Problem.from_scene(sc), 64)
+    saves = np.concatenate([np.linspace(0.0, 100.0, 401), np.linspace(200.0, 8000.0, 79)])
+    tr = TR.integrate(sc, TR.rest_start(cols, 0.289, 0.212, 0.05), 8000.0, columns=cols, rtol=1e-6, t_save=saves)
+    assert tr.status == "completed", tr.message
+    assert np.min(tr.height) < 0.6 * tr.height[0]          # it collapsed first
+    assert tr.slip_velocity[-1] == pytest.approx(st.slip_velocity, rel=1e-4)
+    assert tr.mean_velocity[-1] == pytest.approx(st.flow_rate / st.holdup, rel=1e-4)
+    assert tr.height[-1] == pytest.approx(st.height[1e-2], rel=1e-4)
+
+
+@pytest.mark.slow
+def test_from_rest_figure_10_comes_to_rest(fig10):
+    """The same start on figure 10's scene: the column packs against the wall (max nu -> nu_m, H -> M/nu_m)
+    and stops, its mean velocity falling at a constant rate: the census's states (a dilute flow and the
+    unstable dense one) are not reached; the stop test names the approach to rest."""
+    sc, states = fig10
+    cols = Columns(Problem.from_scene(sc, states[0].holdup), 64)
+    tr = TR.integrate(sc, TR.rest_start(cols, 0.292, 0.212, 0.05), 1000.0, columns=cols, rtol=1e-6,
+                      stop=TR.ComingToRest(cols, fraction=0.2), t_save=2000)
+    assert tr.status == "stopped" and "coming to rest" in tr.message, tr.message
+    assert 100.0 < tr.t[-1] < 400.0
+    assert np.max(tr.fields(tr.t.size - 1)["nu"]) > NU_M * (1 - 1e-4)
+    assert tr.height[-1] == pytest.approx(cols.M / NU_M, rel=2e-3)
+    late = tr.t > 50.0
+    dU = np.diff(tr.mean_velocity[late]) / np.diff(tr.t[late])
+    assert np.all(dU < 0)                                   # decelerating all the way after the collapse
+    assert np.max(tr.mean_velocity) < 0.5 * states[1].flow_rate / states[1].holdup

@@ -172,9 +172,15 @@ class Reduced:
         y[self.d] = z
         y[0] = 0.0
         y[self.k + self.n] = 0.0
+        neighbour = (y[self.iu - 1], y[self.iw - 1])
         if self._guess is None:
-            self._guess = (y[self.iu - 1], y[self.iw - 1])
-        un, wn = self._solve_wall(y, *self._guess)
+            self._guess = neighbour
+        try:
+            un, wn = self._solve_wall(y, *self._guess)
+        except WallFailure:
+            # the warm start may come from a rejected trial stage far away: start again from the
+            # values next to the wall before giving up
+            un, wn = self._solve_wall(y, *neighbour)
         y[self.iu], y[self.iw] = un, wn
         self._guess = (un, wn)
         self._cache = (z.copy(), y)
@@ -473,7 +479,8 @@ def leading_mode(cols: Columns, y_steady) -> tuple:
     """(s, q): the eigenvalue of largest real part of the linearised dynamics about the steady state
     ``y_steady`` (``Columns.reduced``: d(dy_d)/dt = A dy_d, eigenpairs by ``scipy.linalg.eig``) and its
     eigenvector lifted to the full state by E, real (the leading eigenvalue must be real), scaled so that
-    its largest component relative to :func:`field_scale` is 1."""
+    its largest component relative to :func:`field_scale` is 1 in size, and oriented so that it raises
+    the mean velocity (int q_u dm > 0): +q is the faster side, -q the slower."""
     from scipy.linalg import eig
     A, E = cols.reduced(y_steady)
     ev, V = eig(A)
@@ -484,7 +491,10 @@ def leading_mode(cols: Columns, y_steady) -> tuple:
     q = (E @ V[:, i]).real
     sc = field_scale(cols, y_steady)
     d = cols.differential
-    q /= q[d][np.argmax(np.abs(q[d]) / sc[d])] / sc[d][np.argmax(np.abs(q[d]) / sc[d])]
+    q /= np.max(np.abs(q[d]) / sc[d])
+    k = cols.n + 1
+    if clenshaw_curtis(cols.n, cols.M) @ q[2 * k:3 * k] < 0:
+        q = -q
     return float(s.real), q
 
 
