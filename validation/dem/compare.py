@@ -622,10 +622,40 @@ def report_section(doc) -> str:
                      "slip describe that layered state, not the disordered flow the kinetic theory assumes, so a "
                      "model state there would not be a like-for-like comparison either; the model (wall s_hat = 0, "
                      f"d_hat = 10 as in the paper's figure 6) reaches: {got.replace('none', 'no steady state (census)')}.")
+    lines += _stability_lines(doc)
     lines += [
               "- **Not compared:** rotational energy (the DEM's k is translational, as the model's), and any "
               "case beyond the committed runs (no second seed or larger box in DEM)."]
     return "\n".join(lines) + "\n"
+
+
+def _stability_lines(doc) -> list[str]:
+    """Per DEM case of figures 9-10's scene: which model state is linearly stable (`derived`), and where the
+    model's own transient from the DEM's start goes (data/transient.json, validation/dem/transient.py)."""
+    path = HERE / "data" / "transient.json"
+    tr = json.loads(path.read_text())["dem"] if path.is_file() else {}
+    out = ["", "### Which state is stable, and where the transients go", "",
+           "Each model state's linear stability (`chute stability`; `derived`) beside what the model's own transient "
+           "does from the DEM's start (at rest, the DEM lattice's nu, w from its initial velocity spread; "
+           "`validation/dem/transient.py`, `validation/results/transient.md`) and what the DEM does.", ""]
+    for case in doc["cases"]:
+        rows = [r for r in _rows_of(doc, case, "derived") if r["model_class"] != "none"]
+        if case not in tr or not rows:
+            continue
+        states = "; ".join(f"state {r['state']} {r['model_class']}, slip {_g(r['model_slip'])}: "
+                           + ("stability not computed" if r.get("model_stable") is None else
+                              ("stable" if r["model_stable"] else "unstable")
+                              + (f" (s = {r['model_growth_rate']:.3g})" if isinstance(r.get("model_growth_rate"), float)
+                                 and math.isfinite(r["model_growth_rate"]) else ""))
+                           for r in rows)
+        land = tr[case]["main"].get("landing", {})
+        fate = land.get("fate", tr[case]["main"].get("status"))
+        when = land.get("landed_at")
+        words = (f"lands on the census {land.get('verdict')} state (within 1e-3 from t = {when:g})"
+                 if fate == "census state" and when is not None else f"{fate}")
+        out.append(f"- **{case}** (DEM: {doc['cases'][case]['dem_verdict']}). Model states: {states}. The model's "
+                   f"transient from the DEM's start {words}.")
+    return out
 
 
 def readme_section(doc) -> str:
