@@ -431,6 +431,51 @@ def _initial(M: _Model, eta, guess, N0, closure, printed, nu_wall):
     return nu, w, _integrate_u(M, eta, nu, w, u_w, printed), u_w
 
 
+def _sweep(M: _Model, eta, state, N0, opt: PaperOptions):
+    """One sweep of steps (ii)-(v) with the under-relaxation (63)-(65): the map Phi_Theta.
+
+    Parameters
+    ----------
+    M : _Model
+    eta : ndarray
+        The grid (53).
+    state : tuple
+        (nu, w, u, u_w) of iteration k.
+    N0 : float
+        N(0) = m cos(alpha).
+    opt : PaperOptions
+        Its theta_w, theta_v, closure, printed and newton_tol are used.
+
+    Returns
+    -------
+    (state, message) : (tuple or None, str)
+        (nu, w, u, u_w) of iteration k + 1 and "", or None and why the sweep failed.
+    """
+    nu, w, u, u_w = state
+    pr = opt.printed
+    # (ii) w from (55), (59), (60) with coefficients of iteration k
+    ab, rhs = _w_system(M, eta, nu, w, u_w, pr)
+    try:
+        w_c = solve_banded((1, 1), ab, rhs)
+    except (np.linalg.LinAlgError, ValueError) as e:
+        return None, f"tridiagonal solve failed ({e})"
+    w_new = (1 - opt.theta_w) * w + opt.theta_w * w_c                   # (63)
+    if not (np.all(np.isfinite(w_new)) and np.all(w_new > 0)):
+        return None, f"w left w > 0 (min {np.nanmin(w_new):.3g})"
+    # (iii) nu from (62) by Newton
+    nu_c, ok, nmsg = _solve_nu(M, eta, w_new, nu, N0, opt.closure, pr, opt.newton_tol)
+    if not ok:
+        return None, nmsg
+    nu_new = (1 - opt.theta_v) * nu + opt.theta_v * nu_c                 # (64)
+    # (iv) slip (61)
+    j = -1 if "61" in pr else 0
+    uw_c = M.slip(nu_new[j], w_new[0])
+    uw_new = (1 - opt.theta_v) * u_w + opt.theta_v * uw_c                # (65)
+    # (v) u from (54)
+    u_new = _integrate_u(M, eta, nu_new, w_new, uw_new, pr)
+    return (nu_new, w_new, u_new, uw_new), ""
+
+
 def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
     """Steps (ii)-(vi) until the stopping rule; returns (state, status, message, k, history)."""
     nu, w, u, u_w = state
@@ -439,29 +484,11 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
     status, msg = "not_converged", f"stopping rule not met in {opt.max_iter} iterations"
     k = 0
     for k in range(1, opt.max_iter + 1):
-        # (ii) w from (55), (59), (60) with coefficients of iteration k
-        ab, rhs = _w_system(M, eta, nu, w, u_w, pr)
-        try:
-            w_c = solve_banded((1, 1), ab, rhs)
-        except (np.linalg.LinAlgError, ValueError) as e:
-            status, msg = "failed", f"iteration {k}: tridiagonal solve failed ({e})"
+        new, why = _sweep(M, eta, (nu, w, u, u_w), N0, opt)
+        if new is None:
+            status, msg = "failed", f"iteration {k}: {why}"
             break
-        w_new = (1 - opt.theta_w) * w + opt.theta_w * w_c                   # (63)
-        if not (np.all(np.isfinite(w_new)) and np.all(w_new > 0)):
-            status, msg = "failed", f"iteration {k}: w left w > 0 (min {np.nanmin(w_new):.3g})"
-            break
-        # (iii) nu from (62) by Newton
-        nu_c, ok, nmsg = _solve_nu(M, eta, w_new, nu, N0, opt.closure, pr, opt.newton_tol)
-        if not ok:
-            status, msg = "failed", f"iteration {k}: {nmsg}"
-            break
-        nu_new = (1 - opt.theta_v) * nu + opt.theta_v * nu_c                 # (64)
-        # (iv) slip (61)
-        j = -1 if "61" in pr else 0
-        uw_c = M.slip(nu_new[j], w_new[0])
-        uw_new = (1 - opt.theta_v) * u_w + opt.theta_v * uw_c                # (65)
-        # (v) u from (54)
-        u_new = _integrate_u(M, eta, nu_new, w_new, uw_new, pr)
+        nu_new, w_new, u_new, uw_new = new
         with np.errstate(divide="ignore", invalid="ignore"):
             ch = [np.abs(x1 - x0) / np.abs(x1) for x0, x1 in
                   ((nu, nu_new), (w, w_new), (u, u_new), (np.array([u_w]), np.array([uw_new])))]
@@ -487,6 +514,41 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
             status, msg = "converged", f"stopping rule (relative change < {opt.tol:g}) met at iteration {k}"
             break
     return (nu, w, u, u_w), status, msg, k, {key: np.array(v) for key, v in hist.items()}
+
+
+def _first_height(M: _Model, guess, m, N0, tail_tol):
+    """H of the first grid: for a profile, where its N has fallen to tail_tol N0; for a wall nu
+    (or "dense", "dilute"), the material at that nu plus the isothermal tail."""
+    P = M.P
+    nw = {"dense": 0.45, "dilute": 0.05}.get(guess, guess) if isinstance(guess, (str, float, int)) else None
+    if nw is None:                      # a profile: where its N has fallen to tail_tol N0
+        e = np.linspace(0.0, float(getattr(guess, "eta", [50.0])[-1]), 2000)
+        pg = guess(e)
+        Ng = M.coef(np.clip(pg["nu"], 0, NU_M * (1 - 1e-12)))["G"] * pg["w"] ** 2
+        above = np.nonzero(Ng > tail_tol * N0)[0]
+        return float(e[above[-1]]) if above.size else float(e[-1])
+    c = M.coef(np.array([float(nw)]))
+    wg = math.sqrt(N0 / float(c["G"][0]))
+    F00 = float(M.coef(np.array([1e-8]))["F0"][0])
+    return m / float(nw) + 5.0 * F00 * wg**2 / P.cos_a
+
+
+def _next_height(M: _Model, eta, nu, w, N, N0, H, tail_tol):
+    """H of the next grid from a state on ``eta``, or None if its tail N_n/N0 is already within
+    [1e-2 tail_tol, tail_tol]: extended by the decay length of N at the top where the tail is too
+    heavy, cut where N/N0 falls to 0.1 tail_tol where it is too light."""
+    ratio = float(N[-1] / N0)
+    if tail_tol * 1e-2 <= ratio <= tail_tol:
+        return None
+    if ratio > tail_tol:
+        # extend by the local decay length of N at the top, dN/deta = -cos(a) N/(F0 w^2)
+        L = float(M.coef(nu[-1:])["F0"][0]) * w[-1] ** 2 / M.P.cos_a
+        return min(H + L * math.log(ratio / (tail_tol * 0.1)), 3.0 * H)
+    # cut where N/N0 falls to 0.1 tail_tol (log-linear between nodes)
+    lr = np.log(np.maximum(N / N0, 1e-300))
+    j = int(np.nonzero(lr > math.log(0.1 * tail_tol))[0][-1])
+    t = (math.log(0.1 * tail_tol) - lr[j]) / (lr[j + 1] - lr[j])
+    return max(float(eta[j] + t * (eta[j + 1] - eta[j])), 0.3 * H)
 
 
 def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute") -> PaperResult:
@@ -526,28 +588,12 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute
                          f"nothing to converge to: {P.wall_requirement}")
     M = _Model(P)
     m, N0 = P.holdup, P.N0
-    # first H: material at the wall nu plus the isothermal tail down to tail_tol
-    if opt.height is not None:
-        H = float(opt.height)
-    else:
-        H = None
+    # first H: the given one, or the material of the guess plus its tail down to tail_tol
+    H = float(opt.height) if opt.height is not None else _first_height(M, guess, m, N0, opt.tail_tol)
     restarts = []
     hist_all = {"holdup": [], "tail_mass": [], "residual": [], "change": [], "slip": []}
     prev = guess
     total = 0
-    if H is None:
-        nw = {"dense": 0.45, "dilute": 0.05}.get(guess, guess) if isinstance(guess, (str, float, int)) else None
-        if nw is None:                      # a profile: where its N has fallen to tail_tol N0
-            e = np.linspace(0.0, float(getattr(guess, "eta", [50.0])[-1]), 2000)
-            pg = guess(e)
-            Ng = M.coef(np.clip(pg["nu"], 0, NU_M * (1 - 1e-12)))["G"] * pg["w"] ** 2
-            above = np.nonzero(Ng > opt.tail_tol * N0)[0]
-            H = float(e[above[-1]]) if above.size else float(e[-1])
-        else:
-            c = M.coef(np.array([float(nw)]))
-            wg = math.sqrt(N0 / float(c["G"][0]))
-            F00 = float(M.coef(np.array([1e-8]))["F0"][0])
-            H = m / float(nw) + 5.0 * F00 * wg**2 / P.cos_a
     for attempt in range(10):
         eta = cosine_grid(H, opt.n)
         state = _initial(M, eta, prev, N0, opt.closure, opt.printed, None)
@@ -561,18 +607,9 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute
         restarts.append((float(H), status, k, ratio))
         if opt.height is not None or status != "converged" or opt.closure != "holdup":
             break
-        if opt.tail_tol * 1e-2 <= ratio <= opt.tail_tol:
+        H_new = _next_height(M, eta, nu, w, N, N0, H, opt.tail_tol)
+        if H_new is None:
             break
-        if ratio > opt.tail_tol:
-            # extend by the local decay length of N at the top, dN/deta = -cos(a) N/(F0 w^2)
-            L = float(M.coef(nu[-1:])["F0"][0]) * w[-1] ** 2 / P.cos_a
-            H_new = min(H + L * math.log(ratio / (opt.tail_tol * 0.1)), 3.0 * H)
-        else:
-            # cut where N/N0 falls to 0.1 tail_tol (log-linear between nodes)
-            lr = np.log(np.maximum(N / N0, 1e-300))
-            j = int(np.nonzero(lr > math.log(0.1 * opt.tail_tol))[0][-1])
-            t = (math.log(0.1 * opt.tail_tol) - lr[j]) / (lr[j + 1] - lr[j])
-            H_new = max(float(eta[j] + t * (eta[j + 1] - eta[j])), 0.3 * H)
         prev = _Profile(eta, u, nu, w)
         H = H_new
     else:
