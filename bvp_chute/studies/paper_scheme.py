@@ -38,10 +38,21 @@ conditions (40), (41) hold to that accuracy and the holdup above H is below tail
 
 What it converges to (validation/results/paper_scheme_report.md): with the holdup fixed,
 to the dilute steady states of figures 9 and 10, within 0.5e-4..2.7e-4 of collocation at
-n = 150; the dense steady states are unstable fixed points of this iteration (multiplier
-1.2-1.6, real, so no under-relaxation helps): started on them it runs away (w grows, the
+n = 150.  Which states it can reach at all is the spectral radius of one sweep's Jacobian at
+each census state (:mod:`bvp_chute.studies.scheme_stability`, validation/results/
+scheme_stability.md: 15 census states of figures 9, 10, 17, 18 and 19 under the readings
+derived, printed_wall and paper_fit; ``printed`` has none there).  The dense steady states
+(max nu 0.41-0.64) are unstable fixed points: the leading eigenvalue of the unrelaxed sweep
+is real, +1.035 to +2.12, and the relaxed radius stays above 1 for every Theta in (0, 1]
+(Theta_w = Theta_v, and every pair of a 6 x 6 grid), its slope at Theta -> 0 being positive,
+so no under-relaxation reaches them: started on them the scheme runs away (w grows, the
 material leaves [0, H]), and at small Theta the 1e-4 stopping rule can fire while it
-diverges, so check ``PaperResult.residual`` and the history, not only the status.
+diverges, so check ``PaperResult.residual`` and the history, not only the status.  The
+dilute states of figures 9 and 10 are unstable without relaxation too, the other way: the
+eigenvalue is real and below -1 (-1.02 and -1.33 under ``derived``), the unrelaxed iteration
+alternates and grows, and Theta below 0.92-0.995 reaches them (rho 0.42-0.44 at the default
+Theta = 0.7).  The relaxed radius is that of the sequential sweep, not
+1 - Theta + Theta lambda ((iii) uses the relaxed w of the same sweep, (iv) the relaxed nu).
 
 Discretisation order: every piece is second order in the local spacing (central
 differences on the smooth map (53), trapezoid rule, one-sided wall and surface rows whose
@@ -564,9 +575,9 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute
         Initial state: constant w with nu from (62) and a wall nu of 0.05 ("dilute", the
         default), 0.45 ("dense") or the given float; or any callable eta -> dict(u, nu, w)
         such as a collocation ``Solution``.  The default is "dilute" because the dense
-        steady states are unstable fixed points of this iteration (multiplier 1.2-1.6 on
-        figures 9 and 10, validation/results/paper_scheme_report.md): from any start it
-        reaches only dilute states, or runs away.
+        steady states are unstable fixed points of this iteration for every Theta (leading
+        eigenvalue of a sweep +1.035 to +2.12, validation/results/scheme_stability.md):
+        from any start it reaches only dilute states, or runs away.
 
     Returns
     -------

@@ -499,15 +499,17 @@ def leading(A: np.ndarray, vectors: bool = False):
     """The eigenvalue of largest modulus of A (and its eigenvector if ``vectors``).
 
     By ARPACK (``scipy.sparse.linalg.eigs``, the 6 of largest modulus, a fixed start vector, to
-    machine precision): on these matrices it agrees with the dense eigenvalues to 1e-15 and is 10-100
-    times faster than LAPACK's dense solver, whose threads contend on a loaded machine.  The dense
-    solver is the fallback where ARPACK does not converge, and for small matrices.
+    machine precision, 50 restarts at most): on these matrices it agrees with the dense eigenvalues
+    to 1e-15 and is 10-100 times faster than LAPACK's dense solver when that one's threads contend on
+    a loaded machine.  The dense solver is the fallback where ARPACK does not converge (eigenvalues
+    clustered at 1 - Theta where Theta_w != Theta_v), and for small matrices.
     """
     N = A.shape[0]
     if N > 20:
         try:
             v0 = np.random.default_rng(0).standard_normal(N)
-            out = eigs(A, k=6, which="LM", return_eigenvectors=vectors, ncv=min(N - 1, 40), tol=0.0, v0=v0)
+            out = eigs(A, k=6, which="LM", return_eigenvectors=vectors, ncv=min(N - 1, 40), tol=0.0, v0=v0,
+                       maxiter=50)
             lam, vec = out if vectors else (out, None)
             i = int(np.argmax(np.abs(lam)))
             return (complex(lam[i]), vec[:, i]) if vectors else complex(lam[i])
@@ -527,7 +529,8 @@ def _rightmost(A: np.ndarray) -> float:
     if N > 20:
         try:
             v0 = np.random.default_rng(0).standard_normal(N)
-            lam = eigs(A, k=6, which="LR", return_eigenvectors=False, ncv=min(N - 1, 40), tol=0.0, v0=v0)
+            lam = eigs(A, k=6, which="LR", return_eigenvectors=False, ncv=min(N - 1, 40), tol=0.0, v0=v0,
+                       maxiter=50)
             return float(np.max(np.real(lam)))
         except (ArpackNoConvergence, ArpackError):
             pass
@@ -604,7 +607,8 @@ def _newton(M, eta, x, N0, opt: StabilityOptions):
         try:
             dx = np.linalg.solve(np.eye(2 * n + 1) - J, -r)
         except np.linalg.LinAlgError:
-            return x, res, it, False, "I - dPhi_1/dx is singular at the iterate (a fold of the discrete problem?)", nu_tol
+            return (x, res, it, False, "I - dPhi_1/dx is singular at the iterate (a fold of the discrete problem?)",
+                    nu_tol)
         dphi = dx[n:2 * n] / (nu * (1.0 - nu / NU_M))    # the nu part of the step taken in phi: nu stays in (0, nu_m)
         phi = np.log(nu) - np.log(NU_M - nu)
         lam = 1.0
@@ -619,7 +623,8 @@ def _newton(M, eta, x, N0, opt: StabilityOptions):
                     break
             lam *= 0.5
         else:
-            return x, res, it, False, f"Newton stalled at step {it}: no decrease along the step (residual {res:.2g})", nu_tol
+            return (x, res, it, False, f"Newton stalled at step {it}: no decrease along the step (residual {res:.2g})",
+                    nu_tol)
         x, r, res = xt, rt, rest
     if res < opt.newton_tol:
         return x, res, opt.max_newton, True, f"Newton converged in {opt.max_newton} steps (residual {res:.2g})", nu_tol
@@ -1036,14 +1041,15 @@ def cross_check(result: StabilityResult, theta_w: float = 1.0, theta_v: float | 
     iterations : int
         Sweeps to run (the stopping rule is off: tol 1e-300).
     kick : float, optional
-        Size of the kick of start "kicked" (the largest relative entry of the perturbation), in
-        (0, 0.1]; by default 1e-2 for a state that attracts, and for one that repels the size that
-        starts the residual at 10 lo (at most 1e-2).
+        Size of the kick of start "kicked" (its largest relative entry, as in
+        :func:`scaled_jacobian`), in (0, 0.1]; by default 1e-7 for a state that repels, 1e-2 for one
+        that attracts.
     lo, hi : float
         The fit uses iterations whose residual is in (lo, hi): above the floor the scheme's
         tolerances leave (1e-11, (62)'s in the scheme), below the nonlinear range.  With start
-        "kicked" hi is lowered to 1e-3 L (growth) or 1e-2 L (decay), L the residual per unit kick
-        after one sweep (probed at 1e-4): a distance from the fixed point below 1e-3 or 1e-2.
+        "kicked" the band is set from L, the residual per unit kick after one sweep (probed at
+        1e-4): (2 kick L, 1e-3 L) for a state that repels, (lo, min(hi, kick L)) for one that
+        attracts.
     skip : int
         Iterations left out at the start (the transient of the other modes).
     min_window : int
@@ -1088,17 +1094,20 @@ def cross_check(result: StabilityResult, theta_w: float = 1.0, theta_v: float | 
             nu1 = nu_z_from_phi(np.log(nu) - np.log(NU_M - nu) + dnu / (nu * (1.0 - nu / NU_M)))[0]
             u1 = _integrate_u(M, result.eta, nu1, w1, uw + duw, opt.printed)     # the guess's u_w is its u(0)
             return _Profile(result.eta, u1, nu1, w1)
-        # the residual after one sweep is linear in the kick, L per unit (probed at 1e-4).  The fit keeps to
-        # the linear regime: a distance from the fixed point below 1e-3 where it grows, below 1e-2 where it
-        # decays (the iterations skipped at the start take it lower); a state that repels is kicked to a
-        # residual of 10 lo, one that attracts to a distance of 1e-2
+        # the residual after one sweep is linear in the kick, L per unit (probed at 1e-4).  A state that
+        # repels is kicked by 1e-7 and fitted while the kick is below 1e-3 (residual below 1e-3 L: growth
+        # stays clean below the scheme's floor, each sweep moving the state by more than the floor); one
+        # that attracts is kicked by 1e-2 and fitted from below 1e-2 L down to lo
         probe = solve_paper(result.scene, replace(popt, max_iter=1), guess=kicked(1e-4))
         L = float(probe.history["residual"][0]) / 1e-4 if probe.history["residual"].size else math.nan
         grows = predicted >= 1.0
-        if math.isfinite(L) and L > 0:
-            hi = max(min(hi, (1e-3 if grows else 1e-2) * L), 100.0 * lo)
         if kick is None:
-            kick = (min(10.0 * lo / L, 1e-2) if grows else 1e-2) if math.isfinite(L) and L > 0 else 1e-4
+            kick = 1e-7 if grows else 1e-2
+        if math.isfinite(L) and L > 0:
+            if grows:
+                lo, hi = 2.0 * kick * L, 1e-3 * L
+            else:
+                hi = max(min(hi, kick * L), 100.0 * lo)
         guess = kicked(kick)
     r = solve_paper(result.scene, popt, guess=guess)
     res = r.history["residual"]
