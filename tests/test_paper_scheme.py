@@ -20,8 +20,8 @@ import pytest
 from bvp_chute import ModelOptions, solve
 from bvp_chute.studies.crosscheck import compare, crosscheck
 from bvp_chute.model import B_of, wall_constants
-from bvp_chute.studies.paper_scheme import (EXPECTED_ORDER, PRINTABLE, PaperOptions, _Model, _overburden,
-                                    _w_system, cosine_grid, solve_paper)
+from bvp_chute.studies.paper_scheme import (EXPECTED_ORDER, PRINTABLE, PaperOptions, Model, _overburden,
+                                    w_system, cosine_grid, solve_paper)
 from bvp_chute.solve.problem import Problem
 from bvp_chute.model.scenes import BUILTIN
 
@@ -63,7 +63,7 @@ def test_slip_matches_the_generated_wall_condition():
     P = Problem.from_scene(BUILTIN["fig10"])
     sc = P.scene
     wc = wall_constants(sc.s_hat, sc.d_hat, sc.r_w, sc.mu_w, sc.model)
-    M = _Model(P)
+    M = Model(P)
     bc = P.functions("overburden")[2]
     for nu in (0.02, 0.2, 0.5):
         c = M.coef(np.array([nu]))
@@ -80,17 +80,17 @@ def test_slip_matches_the_generated_wall_condition():
 def test_w_system_is_the_conservative_second_difference():
     """Rows of (55): exact for w linear when the source vanishes; the printed (58) is not."""
     P = Problem.from_scene(BUILTIN["fig9"])
-    M = _Model(P)
+    M = Model(P)
     eta = cosine_grid(10.0, 30)
     nu = np.full(30, 1e-300)                    # N -> 0: pure conduction with k = k3(0) w^2
     w = np.ones(30)
-    ab, _ = _w_system(M, eta, nu, w, 0.0, frozenset())
+    ab, _ = w_system(M, eta, nu, w, 0.0, frozenset())
     lin = 1.0 + 0.1 * eta
     y = ab[1] * lin
     y[:-1] += ab[0, 1:] * lin[1:]
     y[1:] += ab[2, :-1] * lin[:-1]
     assert np.max(np.abs(y[1:-1])) < 1e-12 * np.max(np.abs(ab))
-    ab2, _ = _w_system(M, eta, nu, w, 0.0, frozenset({"57"}))
+    ab2, _ = w_system(M, eta, nu, w, 0.0, frozenset({"57"}))
     y2 = ab2[1] * lin
     y2[:-1] += ab2[0, 1:] * lin[1:]
     y2[1:] += ab2[2, :-1] * lin[:-1]
@@ -167,7 +167,7 @@ def test_options_are_checked():
 
 def test_overburden_closures_agree_for_a_profile_that_ends_in_zero():
     P = Problem.from_scene(BUILTIN["fig9"])
-    M = _Model(P)
+    M = Model(P)
     eta = cosine_grid(8.0, 40)
     nu = 0.3 * (1 - eta / 8.0) ** 2
     m = float(np.sum(0.5 * np.diff(eta) * (nu[:-1] + nu[1:])))

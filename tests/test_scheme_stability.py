@@ -55,7 +55,7 @@ def fig10():
 
 
 def _model(r):
-    return ps._Model(Problem.from_scene(r.scene))
+    return ps.Model(Problem.from_scene(r.scene))
 
 
 def test_the_sweep_does_not_read_u(fig10):
@@ -63,8 +63,8 @@ def test_the_sweep_does_not_read_u(fig10):
     r = fig10["flowing"]
     M, N0 = _model(r), Problem.from_scene(r.scene).N0
     opt = ps.PaperOptions(theta_w=0.6, theta_v=0.8)
-    a, _ = ps._sweep(M, r.eta, (r.nu, r.w, r.u, r.slip_velocity), N0, opt)
-    b, _ = ps._sweep(M, r.eta, (r.nu, r.w, 1e3 * np.cos(r.eta), r.slip_velocity), N0, opt)
+    a, _ = ps.sweep(M, r.eta, (r.nu, r.w, r.u, r.slip_velocity), N0, opt)
+    b, _ = ps.sweep(M, r.eta, (r.nu, r.w, 1e3 * np.cos(r.eta), r.slip_velocity), N0, opt)
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
 
 

@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bvp_chute import solve  # noqa: E402
-from bvp_chute.studies.paper_scheme import PRINTABLE, PaperOptions, _Model, solve_paper  # noqa: E402
+from bvp_chute.studies.paper_scheme import PRINTABLE, PaperOptions, Model, solve_paper  # noqa: E402
 from bvp_chute.solve.problem import Problem  # noqa: E402
 from bvp_chute.model.scenes import BUILTIN  # noqa: E402
 
@@ -44,7 +44,7 @@ def section_a(lines, data):
     for name in ("fig9", "fig10"):
         base = solve_paper(BUILTIN[name], PaperOptions(), guess="dilute")
         P = Problem.from_scene(BUILTIN[name])
-        M = _Model(P)
+        M = Model(P)
         h = np.diff(base.eta)
         F00 = float(M.coef(np.array([0.0]))["F0"][0])
         w_crit = math.sqrt(P.cos_a * h[-1] / (2 * F00))

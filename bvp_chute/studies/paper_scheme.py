@@ -225,8 +225,15 @@ def cosine_grid(H: float, n: int) -> np.ndarray:
     return 0.5 * H * (1.0 - np.cos(np.arange(n) * math.pi / (n - 1)))
 
 
-class _Model:
-    """Coefficient evaluations of one Problem (nu may be 0)."""
+class Model:
+    """Coefficient evaluations of one Problem for the scheme (nu may be 0).
+
+    Parameters
+    ----------
+    P : Problem
+        The scene at its holdup; ``coef(nu)`` gives its coefficients (F0..F3, G, k3, ...) and
+        ``slip(nu1, w1)`` the slip (49)/(61).
+    """
 
     def __init__(self, P: Problem):
         self.P = P
@@ -244,8 +251,27 @@ class _Model:
         return float(self.P.slip(max(float(nu1), 1e-300), w1))
 
 
-def _w_system(M: _Model, eta, nu, w_old, u_w, printed):
-    """Banded (3, n) matrix and rhs of (55)-(60) with coefficients from (nu, w_old, u_w)."""
+def w_system(M: Model, eta, nu, w_old, u_w, printed):
+    """The tridiagonal system (55)-(60) of step (ii), coefficients from iteration k.
+
+    Parameters
+    ----------
+    M : Model
+    eta : ndarray
+        The grid (53).
+    nu, w_old : ndarray
+        nu and w of iteration k at the nodes (the conduction F3 N = k3 w^2 and the source use them).
+    u_w : float
+        The slip of iteration k (the wall row (59)).
+    printed : frozenset
+        Keys of ``PRINTABLE`` run as printed ("57", "59" change this system).
+
+    Returns
+    -------
+    ab : ndarray (3, n)
+        The matrix in ``scipy.linalg.solve_banded((1, 1), ...)`` layout.
+    rhs : ndarray (n,)
+    """
     P = M.P
     n = eta.size
     h = np.diff(eta)
@@ -282,14 +308,15 @@ def _w_system(M: _Model, eta, nu, w_old, u_w, printed):
     return ab, rhs
 
 
-def _banded_matvec(ab, x):
+def banded_matvec(ab, x):
+    """The product of a (3, n) banded matrix (``solve_banded((1, 1))`` layout) with x."""
     y = ab[1] * x
     y[:-1] += ab[0, 1:] * x[1:]
     y[1:] += ab[2, :-1] * x[:-1]
     return y
 
 
-def _overburden(M: _Model, eta, nu, N0, closure, printed):
+def _overburden(M: Model, eta, nu, N0, closure, printed):
     """N_j from the trapezoid form of (51): closure 'holdup' from the wall, 'surface' (62)."""
     cos_a = M.P.cos_a
     trap = 0.5 * np.diff(eta) * (nu[:-1] + nu[1:])
@@ -299,8 +326,31 @@ def _overburden(M: _Model, eta, nu, N0, closure, printed):
     return sgn * cos_a * np.concatenate([np.cumsum(trap[::-1])[::-1], [0.0]])
 
 
-def _solve_nu(M: _Model, eta, w, nu0, N0, closure, printed, tol, max_newton=200):
-    """Newton-Raphson on (62) for nu given w; returns (nu, ok, message)."""
+def solve_nu(M: Model, eta, w, nu0, N0, closure, printed, tol, max_newton=200):
+    """Step (iii): Newton-Raphson on (62) for nu given w.
+
+    Parameters
+    ----------
+    M : Model
+    eta : ndarray
+    w : ndarray
+        w of this sweep (relaxed by (63)).
+    nu0 : ndarray
+        The start (nu of iteration k); the root does not depend on it.
+    N0 : float
+        N(0) = m cos(alpha) (closure "holdup").
+    closure : {"holdup", "surface"}
+    printed : frozenset
+    tol : float
+        Stop at max |residual of (62)|/N0 below this.
+    max_newton : int
+
+    Returns
+    -------
+    (nu, ok, message)
+        With closure "holdup", a Newton that does not converge falls back to the node-by-node
+        bracketed solve.
+    """
     P = M.P
     n = eta.size
     h = np.diff(eta)
@@ -361,7 +411,7 @@ def _solve_nu(M: _Model, eta, w, nu0, N0, closure, printed, tol, max_newton=200)
     return nu, False, f"Newton on (62) did not converge in {max_newton} steps (residual {res:.3g})"
 
 
-def _solve_nu_marching(M: _Model, eta, w, N0):
+def _solve_nu_marching(M: Model, eta, w, N0):
     """(62) closed at the wall, node by node upward with a bracketed root (Brent): the
     fallback when the vectorised Newton fails (e.g. where the material is used up,
     N_j <= 0, and nu_j = 0 is the only admissible value)."""
@@ -390,8 +440,23 @@ def _solve_nu_marching(M: _Model, eta, w, N0):
     return nu, True, "(62) solved node by node (bracketed)"
 
 
-def _integrate_u(M: _Model, eta, nu, w, u_w, printed):
-    """(54) by classical RK4 per interval, midpoints from a cubic spline of the integrand."""
+def integrate_u(M: Model, eta, nu, w, u_w, printed):
+    """Step (v): u from (54) (with F0 of (38) unless printed "54" or the scene's ``shear_rate``),
+    by classical RK4 per interval, midpoints from a cubic spline of the integrand.
+
+    Parameters
+    ----------
+    M : Model
+    eta, nu, w : ndarray
+    u_w : float
+        The slip (61), u at the wall.
+    printed : frozenset
+
+    Returns
+    -------
+    ndarray
+        u at the nodes.
+    """
     c = M.coef(nu)
     with np.errstate(divide="ignore", invalid="ignore"):
         # F0 of (38), or 1 for (54) as printed: PRINTABLE "54" or the scene's shear_rate = "eq54"
@@ -404,10 +469,27 @@ def _integrate_u(M: _Model, eta, nu, w, u_w, printed):
     return u_w + np.concatenate([[0.0], np.cumsum(inc)])
 
 
-def _residual(M: _Model, eta, nu, w, u, u_w, N0, closure, printed):
-    """Largest scaled residual of the discrete equations at one state."""
-    ab, rhs = _w_system(M, eta, nu, w, u_w, printed)
-    r_w = np.abs(_banded_matvec(ab, w) - rhs) / (np.abs(ab[1]) * np.max(np.abs(w)))
+def discrete_residual(M: Model, eta, nu, w, u, u_w, N0, closure, printed):
+    """Largest scaled residual of the discrete equations (55)-(62) and (54) at one state.
+
+    Each equation is scaled: the rows of (55)-(60) by their diagonal times max w, (62) by N0, the
+    slip (61) by u_w, u by its largest value.
+
+    Parameters
+    ----------
+    M : Model
+    eta, nu, w, u : ndarray
+    u_w : float
+    N0 : float
+    closure : {"holdup", "surface"}
+    printed : frozenset
+
+    Returns
+    -------
+    float
+    """
+    ab, rhs = w_system(M, eta, nu, w, u_w, printed)
+    r_w = np.abs(banded_matvec(ab, w) - rhs) / (np.abs(ab[1]) * np.max(np.abs(w)))
     c = M.coef(nu)
     r_nu = np.abs(c["G"] * w**2 - _overburden(M, eta, nu, N0, closure, printed)) / N0
     if closure == "surface":
@@ -415,11 +497,11 @@ def _residual(M: _Model, eta, nu, w, u, u_w, N0, closure, printed):
     j = -1 if "61" in printed else 0
     slip = M.slip(nu[j], w[0])
     r_s = abs(u_w - slip) / max(abs(u_w), 1e-300)
-    r_u = np.abs(_integrate_u(M, eta, nu, w, u_w, printed) - u) / max(np.max(np.abs(u)), 1e-300)
+    r_u = np.abs(integrate_u(M, eta, nu, w, u_w, printed) - u) / max(np.max(np.abs(u)), 1e-300)
     return float(max(np.max(r_w), np.max(r_nu) if r_nu.size else 0.0, r_s, np.max(r_u)))
 
 
-def _initial(M: _Model, eta, guess, N0, closure, printed, nu_wall):
+def _initial(M: Model, eta, guess, N0, closure, printed, nu_wall):
     """Initial state from a guess name ('dense', 'dilute'), a float (wall nu) or a profile object."""
     if callable(guess) and not isinstance(guess, str):
         prof = guess(eta)
@@ -435,19 +517,19 @@ def _initial(M: _Model, eta, guess, N0, closure, printed, nu_wall):
                          f"(0, {NU_M}), or a profile (callable eta -> dict with u, nu, w)")
     c1 = M.coef(np.array([nw]))
     w = np.full(eta.size, math.sqrt(N0 / float(c1["G"][0])))
-    nu, ok, msg = _solve_nu(M, eta, w, np.full(eta.size, nw), N0, "holdup", printed, 1e-12)
+    nu, ok, msg = solve_nu(M, eta, w, np.full(eta.size, nw), N0, "holdup", printed, 1e-12)
     if closure == "surface":
         nu[-1] = 0.0
     u_w = M.slip(nu[0], w[0])
-    return nu, w, _integrate_u(M, eta, nu, w, u_w, printed), u_w
+    return nu, w, integrate_u(M, eta, nu, w, u_w, printed), u_w
 
 
-def _sweep(M: _Model, eta, state, N0, opt: PaperOptions):
+def sweep(M: Model, eta, state, N0, opt: PaperOptions):
     """One sweep of steps (ii)-(v) with the under-relaxation (63)-(65): the map Phi_Theta.
 
     Parameters
     ----------
-    M : _Model
+    M : Model
     eta : ndarray
         The grid (53).
     state : tuple
@@ -465,7 +547,7 @@ def _sweep(M: _Model, eta, state, N0, opt: PaperOptions):
     nu, w, u, u_w = state
     pr = opt.printed
     # (ii) w from (55), (59), (60) with coefficients of iteration k
-    ab, rhs = _w_system(M, eta, nu, w, u_w, pr)
+    ab, rhs = w_system(M, eta, nu, w, u_w, pr)
     try:
         w_c = solve_banded((1, 1), ab, rhs)
     except (np.linalg.LinAlgError, ValueError) as e:
@@ -474,7 +556,7 @@ def _sweep(M: _Model, eta, state, N0, opt: PaperOptions):
     if not (np.all(np.isfinite(w_new)) and np.all(w_new > 0)):
         return None, f"w left w > 0 (min {np.nanmin(w_new):.3g})"
     # (iii) nu from (62) by Newton
-    nu_c, ok, nmsg = _solve_nu(M, eta, w_new, nu, N0, opt.closure, pr, opt.newton_tol)
+    nu_c, ok, nmsg = solve_nu(M, eta, w_new, nu, N0, opt.closure, pr, opt.newton_tol)
     if not ok:
         return None, nmsg
     nu_new = (1 - opt.theta_v) * nu + opt.theta_v * nu_c                 # (64)
@@ -483,11 +565,11 @@ def _sweep(M: _Model, eta, state, N0, opt: PaperOptions):
     uw_c = M.slip(nu_new[j], w_new[0])
     uw_new = (1 - opt.theta_v) * u_w + opt.theta_v * uw_c                # (65)
     # (v) u from (54)
-    u_new = _integrate_u(M, eta, nu_new, w_new, uw_new, pr)
+    u_new = integrate_u(M, eta, nu_new, w_new, uw_new, pr)
     return (nu_new, w_new, u_new, uw_new), ""
 
 
-def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
+def _iterate(M: Model, eta, state, N0, m, opt: PaperOptions):
     """Steps (ii)-(vi) until the stopping rule; returns (state, status, message, k, history)."""
     nu, w, u, u_w = state
     pr = opt.printed
@@ -495,7 +577,7 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
     status, msg = "not_converged", f"stopping rule not met in {opt.max_iter} iterations"
     k = 0
     for k in range(1, opt.max_iter + 1):
-        new, why = _sweep(M, eta, (nu, w, u, u_w), N0, opt)
+        new, why = sweep(M, eta, (nu, w, u, u_w), N0, opt)
         if new is None:
             status, msg = "failed", f"iteration {k}: {why}"
             break
@@ -512,7 +594,7 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
         hist["tail_mass"].append(float(M.coef(nu[-1:])["G"][0] * w[-1] ** 2) / M.P.cos_a)
         hist["change"].append(change)
         hist["slip"].append(u_w)
-        hist["residual"].append(_residual(M, eta, nu, w, u, u_w, N0, opt.closure, pr))
+        hist["residual"].append(discrete_residual(M, eta, nu, w, u, u_w, N0, opt.closure, pr))
         if hold < 1e-6 * m:
             if opt.closure == "surface":
                 status, msg = "collapsed", (f"iteration {k}: holdup {hold:.3g} < 1e-6 m (m = {m:g}): nu -> 0, "
@@ -527,9 +609,24 @@ def _iterate(M: _Model, eta, state, N0, m, opt: PaperOptions):
     return (nu, w, u, u_w), status, msg, k, {key: np.array(v) for key, v in hist.items()}
 
 
-def _first_height(M: _Model, guess, m, N0, tail_tol):
-    """H of the first grid: for a profile, where its N has fallen to tail_tol N0; for a wall nu
-    (or "dense", "dilute"), the material at that nu plus the isothermal tail."""
+def first_height(M: Model, guess, m, N0, tail_tol):
+    """H of the first grid of (53).
+
+    Parameters
+    ----------
+    M : Model
+    guess : str, float or callable
+        As ``solve_paper``'s: for a profile (callable eta -> dict with nu, w), where its N = G w^2
+        has fallen to tail_tol N0; for a wall nu (or "dense", "dilute"), the material at that nu
+        plus five decay lengths of the isothermal tail.
+    m, N0 : float
+        Holdup and N(0).
+    tail_tol : float
+
+    Returns
+    -------
+    float
+    """
     P = M.P
     nw = {"dense": 0.45, "dilute": 0.05}.get(guess, guess) if isinstance(guess, (str, float, int)) else None
     if nw is None:                      # a profile: where its N has fallen to tail_tol N0
@@ -544,10 +641,23 @@ def _first_height(M: _Model, guess, m, N0, tail_tol):
     return m / float(nw) + 5.0 * F00 * wg**2 / P.cos_a
 
 
-def _next_height(M: _Model, eta, nu, w, N, N0, H, tail_tol):
-    """H of the next grid from a state on ``eta``, or None if its tail N_n/N0 is already within
-    [1e-2 tail_tol, tail_tol]: extended by the decay length of N at the top where the tail is too
-    heavy, cut where N/N0 falls to 0.1 tail_tol where it is too light."""
+def next_height(M: Model, eta, nu, w, N, N0, H, tail_tol):
+    """H of the next grid from a state on ``eta``, as ``solve_paper`` restarts.
+
+    Parameters
+    ----------
+    M : Model
+    eta, nu, w, N : ndarray
+        The grid and the state on it, N = G(nu) w^2.
+    N0, H, tail_tol : float
+
+    Returns
+    -------
+    float or None
+        None if the tail N_n/N0 is already within [1e-2 tail_tol, tail_tol]; else H extended by
+        the decay length of N at the top (dN/deta = -cos(alpha) N/(F0 w^2)) where the tail is too
+        heavy, or cut where N/N0 falls to 0.1 tail_tol where it is too light.
+    """
     ratio = float(N[-1] / N0)
     if tail_tol * 1e-2 <= ratio <= tail_tol:
         return None
@@ -597,10 +707,10 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute
     if P.wall_requirement:          # before any work: there is no state for the scheme to iterate to
         raise ValueError(f"wall = {scene.wall!r} cannot hold a steady state for this scene, so the §5 scheme has "
                          f"nothing to converge to: {P.wall_requirement}")
-    M = _Model(P)
+    M = Model(P)
     m, N0 = P.holdup, P.N0
     # first H: the given one, or the material of the guess plus its tail down to tail_tol
-    H = float(opt.height) if opt.height is not None else _first_height(M, guess, m, N0, opt.tail_tol)
+    H = float(opt.height) if opt.height is not None else first_height(M, guess, m, N0, opt.tail_tol)
     restarts = []
     hist_all = {"holdup": [], "tail_mass": [], "residual": [], "change": [], "slip": []}
     prev = guess
@@ -618,17 +728,17 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute
         restarts.append((float(H), status, k, ratio))
         if opt.height is not None or status != "converged" or opt.closure != "holdup":
             break
-        H_new = _next_height(M, eta, nu, w, N, N0, H, opt.tail_tol)
+        H_new = next_height(M, eta, nu, w, N, N0, H, opt.tail_tol)
         if H_new is None:
             break
-        prev = _Profile(eta, u, nu, w)
+        prev = Profile(eta, u, nu, w)
         H = H_new
     else:
         msg += f"; H not settled after {len(restarts)} grids (N_n/N0 = {ratio:.3g})"
     hold = float(np.sum(0.5 * np.diff(eta) * (nu[:-1] + nu[1:])))
     # flow rate: trapezoid of nu u, plus the tail above H (nu u with u flat, mass N_n/cos a)
     flow = float(np.sum(0.5 * np.diff(eta) * (nu[:-1] * u[:-1] + nu[1:] * u[1:]))) + u[-1] * max(N[-1], 0) / P.cos_a
-    res = _residual(M, eta, nu, w, u, u_w, N0, opt.closure, opt.printed)
+    res = discrete_residual(M, eta, nu, w, u, u_w, N0, opt.closure, opt.printed)
     success = status == "converged" and hold > 1e-6 * m
     return PaperResult(status=status, success=success, message=msg, options=opt, iterations=total,
                        height=H, eta=eta, u=u, nu=nu, w=w, N=N, slip_velocity=float(u_w),
@@ -639,7 +749,10 @@ def solve_paper(scene: Scene, options: PaperOptions | None = None, guess="dilute
 
 
 @dataclass(frozen=True)
-class _Profile:
+class Profile:
+    """A state on a grid as a guess: eta -> dict of u, nu, w, linear between nodes (exact at them),
+    flat outside."""
+
     eta: np.ndarray
     u: np.ndarray
     nu: np.ndarray
@@ -651,4 +764,7 @@ class _Profile:
 
 
 __all__ = ["PaperOptions", "PaperResult", "PRINTABLE", "NOT_RUNNABLE", "CLOSURES", "EXPECTED_ORDER",
-           "cosine_grid", "solve_paper"]
+           "cosine_grid", "solve_paper",
+           # the pieces of one sweep, for studies of the iteration itself (studies.scheme_stability)
+           "Model", "Profile", "banded_matvec", "discrete_residual", "first_height", "integrate_u", "next_height",
+           "solve_nu", "sweep", "w_system"]

@@ -2,7 +2,7 @@
 
 One sweep of steps (ii)-(v) of §5 with the under-relaxation (63)-(65) is a map
 x_{k+1} = Phi_Theta(x_k) of the grid state x = (w_j, nu_j, u_j, u_w) on the grid (53)
-(:func:`bvp_chute.studies.paper_scheme._sweep`, the very function the scheme iterates).  A
+(:func:`bvp_chute.studies.paper_scheme.sweep`, the very function the scheme iterates).  A
 steady state of the discrete equations (55)-(62) is a fixed point of Phi_Theta for every
 Theta (relaxation does not move fixed points), and the iteration converges to it from nearby
 if and only if the spectral radius rho of the Jacobian dPhi_Theta/dx there is below 1; the
@@ -54,9 +54,9 @@ LAPACK's.
 
 The fixed point (:func:`fixed_point`).  The census state (its collocation profile) is
 interpolated to the grid the scheme would choose for its holdup (H from the profile by
-:func:`~bvp_chute.studies.paper_scheme._first_height`, then until the tail N_n/N0 at the fixed
+:func:`~bvp_chute.studies.paper_scheme.first_height`, then until the tail N_n/N0 at the fixed
 point is in [1e-2, 1] tail_tol, as ``solve_paper`` requires: its rule
-:func:`~bvp_chute.studies.paper_scheme._next_height`, and regula falsi once two grids bracket the
+:func:`~bvp_chute.studies.paper_scheme.next_height`, and regula falsi once two grids bracket the
 band) and converged there by Newton on x - Phi_1(x) = 0 with the Jacobian above (the nu part of
 each step taken in phi), not by iterating the scheme (a fixed point with rho > 1 repels the
 iteration).  Its distance to the census state is the scheme's discretisation error, O(n^-2).
@@ -82,9 +82,8 @@ from scipy.sparse.linalg import ArpackError, ArpackNoConvergence, eigs
 from ..model import NU_M, Scene, nu_z_from_phi
 from ..solve.problem import Problem
 from ..spec import Integer, Interval, check_fields
-from .paper_scheme import (PRINTABLE, PaperOptions, _first_height, _integrate_u, _Model, _next_height,
-                           _Profile, _banded_matvec, _residual, _solve_nu, _sweep, _w_system, cosine_grid,
-                           solve_paper)
+from .paper_scheme import (PRINTABLE, Model, PaperOptions, Profile, banded_matvec, cosine_grid, discrete_residual,
+                           first_height, integrate_u, next_height, solve_nu, solve_paper, sweep, w_system)
 
 #: What each option of StabilityOptions allows.
 FIELDS = {
@@ -326,7 +325,7 @@ class StabilityResult:
     def profile(self):
         """The fixed point as a profile (eta -> dict of u, nu, w; linear between nodes, exact at them):
         a ``guess`` for ``solve_paper`` on the same grid (``PaperOptions(height=self.height)``)."""
-        return _Profile(self.eta, self.u, self.nu, self.w)
+        return Profile(self.eta, self.u, self.nu, self.w)
 
     def summary(self) -> dict:
         """JSON-ready scalars."""
@@ -351,7 +350,7 @@ class StabilityResult:
 # the blocks of the Jacobian
 # ---------------------------------------------------------------------------------------------
 def _w_solve(M, eta, nu, w, u_w, printed):
-    ab, rhs = _w_system(M, eta, nu, w, u_w, printed)
+    ab, rhs = w_system(M, eta, nu, w, u_w, printed)
     return solve_banded((1, 1), ab, rhs)
 
 
@@ -359,13 +358,13 @@ def _slip_node(printed) -> int:
     return -1 if "61" in printed else 0
 
 
-def map_jacobian(M: _Model, eta, nu, w, u_w, printed=frozenset(), step: float = 1e-5,
+def map_jacobian(M: Model, eta, nu, w, u_w, printed=frozenset(), step: float = 1e-5,
                  method: str = "colored") -> MapJacobian:
     """The partial derivatives of one sweep (module docstring) at the state (nu, w, u_w).
 
     Parameters
     ----------
-    M : paper_scheme._Model
+    M : paper_scheme.Model
     eta : ndarray
         The grid (53).
     nu, w : ndarray
@@ -409,12 +408,12 @@ def map_jacobian(M: _Model, eta, nu, w, u_w, printed=frozenset(), step: float = 
                 / (2 * d_nu[j])
         W_u = (_w_solve(M, eta, nu, w, u_w + d_u, printed) - _w_solve(M, eta, nu, w, u_w - d_u, printed)) / (2 * d_u)
     else:
-        ab, rhs = _w_system(M, eta, nu, w, u_w, printed)
+        ab, rhs = w_system(M, eta, nu, w, u_w, printed)
         Ws = solve_banded((1, 1), ab, rhs)
 
         def resid(nu_, w_, uw_):
-            a_, b_ = _w_system(M, eta, nu_, w_, uw_, printed)
-            return _banded_matvec(a_, Ws) - b_
+            a_, b_ = w_system(M, eta, nu_, w_, uw_, printed)
+            return banded_matvec(a_, Ws) - b_
 
         rows = np.arange(n)
         D_w = np.zeros((n, n))
@@ -568,7 +567,7 @@ def _map(M, eta, x, N0, popt):
     w, nu, uw = _unpack(x, n)
     if not (np.all(np.isfinite(x)) and np.all(w > 0) and np.all(nu > 0) and np.all(nu < NU_M)):
         return None
-    new, _ = _sweep(M, eta, (nu, w, None, uw), N0, popt)
+    new, _ = sweep(M, eta, (nu, w, None, uw), N0, popt)
     if new is None:
         return None
     nu1, w1, _, uw1 = new
@@ -582,7 +581,7 @@ def _nu_tol(M, eta, x, N0, opt: StabilityOptions):
     w, nu, _ = _unpack(x, n)
     tol = opt.nu_tol
     while tol < 1e-11:
-        _, ok, msg = _solve_nu(M, eta, w, nu, N0, "holdup", opt.printed, tol)
+        _, ok, msg = solve_nu(M, eta, w, nu, N0, "holdup", opt.printed, tol)
         if ok and msg.startswith("Newton converged"):
             return tol
         tol *= 10.0
@@ -666,7 +665,7 @@ def _step_difference(A1, A2, w, nu, u_w):
 def _height_search(M, eta, nu, w, N, N0, H, tail_tol, done):
     """The next H in the search for N_n/N0 in [1e-2, 1] tail_tol at the fixed point.
 
-    solve_paper's rule (:func:`~bvp_chute.studies.paper_scheme._next_height`: extend by the decay
+    solve_paper's rule (:func:`~bvp_chute.studies.paper_scheme.next_height`: extend by the decay
     length of N at the top, or cut where N/N0 = 0.1 tail_tol) until the converged grids ``done``
     (H, N_n/N0) bracket the band; then regula falsi on ln(N_n/N0) to 0.1 tail_tol between
     the closest bracket (kept within its inner 80 %).  The rule alone can oscillate on a dense state,
@@ -683,7 +682,7 @@ def _height_search(M, eta, nu, w, N, N0, H, tail_tol, done):
         return a[0] + t * (b[0] - a[0])
     if not np.all(np.isfinite(N)) or not np.all(N[:-1] > 0):
         return None
-    return _next_height(M, eta, nu, w, N, N0, H, tail_tol)
+    return next_height(M, eta, nu, w, N, N0, H, tail_tol)
 
 
 def _distance(eta, w, nu, u, prof):
@@ -835,7 +834,7 @@ def fixed_point(scene: Scene, state, options: StabilityOptions | None = None) ->
     """Step (a): the census state on the scheme's grid, converged by Newton on x - Phi_1(x) = 0.
 
     The grid is the one ``solve_paper`` would choose from the state's profile for its holdup (H by
-    :func:`~bvp_chute.studies.paper_scheme._first_height`; then, until N_n/N0 at the fixed point is
+    :func:`~bvp_chute.studies.paper_scheme.first_height`; then, until N_n/N0 at the fixed point is
     in [1e-2, 1] tail_tol, by :func:`_height_search`); on each grid the Newton starts from the census
     profile interpolated to the nodes (module docstring).
 
@@ -859,10 +858,10 @@ def fixed_point(scene: Scene, state, options: StabilityOptions | None = None) ->
         the §5 scheme cannot run (concentration-gradient flux, a wall that holds no steady state).
     """
     opt, sc, P = _checked(scene, state, options)
-    M = _Model(P)
+    M = Model(P)
     N0, m, n = P.N0, P.holdup, opt.n
     prof = _Clipped(state.solution)
-    H = _first_height(M, state.solution, m, N0, opt.tail_tol)
+    H = first_height(M, state.solution, m, N0, opt.tail_tol)
     newton_it, grids, done = 0, [], []          # done: (H, N_n/N0) of the converged grids
     lo_band, hi_band = 1e-2 * opt.tail_tol, opt.tail_tol
     status = "not_converged"
@@ -888,13 +887,13 @@ def fixed_point(scene: Scene, state, options: StabilityOptions | None = None) ->
         H = H_new               # every grid starts from the census profile (within O(n^-2) of its fixed point)
     else:
         grids.insert(0, "H not settled in 12 grids")
-    u = _integrate_u(M, eta, nu, w, uw, opt.printed)
+    u = integrate_u(M, eta, nu, w, uw, opt.printed)
     conv = status == "converged"
     return FixedPoint(
         status=status, reason="; ".join(grids), scene=sc, state_class=state.verdict,
         census_slip=float(state.slip_velocity), census_w_top=float(state.w_top), n=n, height=float(H), eta=eta,
         w=w, nu=nu, u=u, slip_velocity=uw, residual=fp_res,
-        scheme_residual=_residual(M, eta, nu, w, u, uw, N0, "holdup", opt.printed) if conv else math.nan,
+        scheme_residual=discrete_residual(M, eta, nu, w, u, uw, N0, "holdup", opt.printed) if conv else math.nan,
         newton_iterations=newton_it, map_nu_tol=nu_tol,
         distance_to_census_state=_distance(eta, w, nu, u, prof) if conv else math.nan,
         slip_difference=(uw - float(state.slip_velocity)) / abs(float(state.slip_velocity)) if conv else math.nan,
@@ -930,7 +929,7 @@ def scheme_stability(scene: Scene, state, options: StabilityOptions | None = Non
     opt, sc, n = fp.options, fp.scene, fp.n
     if not fp.converged:
         return _nan_result(fp, t0)
-    M = _Model(Problem.from_scene(sc))
+    M = Model(Problem.from_scene(sc))
     eta, w, nu, uw = fp.eta, fp.w, fp.nu, fp.slip_velocity
     # (b) the Jacobian of Phi_1, checked at a second step
     J = map_jacobian(M, eta, nu, w, uw, opt.printed, opt.fd_step)
@@ -1072,7 +1071,7 @@ def cross_check(result: StabilityResult, theta_w: float = 1.0, theta_v: float | 
     if not (isinstance(lo, (int, float)) and isinstance(hi, (int, float)) and 0 < lo < hi):
         raise ValueError(f"lo = {lo!r}, hi = {hi!r} are not valid; allowed: 0 < lo < hi")
     opt = result.options
-    M = _Model(Problem.from_scene(result.scene))
+    M = Model(Problem.from_scene(result.scene))
     n, w, nu, uw = result.n, result.w, result.nu, result.slip_velocity
     J = relaxed_jacobian(map_jacobian(M, result.eta, nu, w, uw, opt.printed, opt.fd_step), tw, tv)
     lam1, v1 = leading(J, vectors=True)
@@ -1092,8 +1091,8 @@ def cross_check(result: StabilityResult, theta_w: float = 1.0, theta_v: float | 
             dw, dnu, duw = _unpack(size * v, n)
             w1 = w + dw
             nu1 = nu_z_from_phi(np.log(nu) - np.log(NU_M - nu) + dnu / (nu * (1.0 - nu / NU_M)))[0]
-            u1 = _integrate_u(M, result.eta, nu1, w1, uw + duw, opt.printed)     # the guess's u_w is its u(0)
-            return _Profile(result.eta, u1, nu1, w1)
+            u1 = integrate_u(M, result.eta, nu1, w1, uw + duw, opt.printed)     # the guess's u_w is its u(0)
+            return Profile(result.eta, u1, nu1, w1)
         # the residual after one sweep is linear in the kick, L per unit (probed at 1e-4).  A state that
         # repels is kicked by 1e-7 and fitted while the kick is below 1e-3 (residual below 1e-3 L: growth
         # stays clean below the scheme's floor, each sweep moving the state by more than the floor); one
