@@ -146,6 +146,9 @@ def test_dense_state_is_unreachable_and_the_scheme_leaves_at_rate_rho(fig10):
     r = fig10["near_packed"]
     lam = r.leading_eigenvalue
     assert r.spectral_radius > 1 and abs(lam.imag) < 1e-9 and lam.real > 1
+    J = ss.relaxed_jacobian(ss.map_jacobian(_model(r), r.eta, r.nu, r.w, r.slip_velocity))
+    v = r.leading_vector
+    assert np.max(np.abs(J @ v - lam * v)) < 1e-8 * np.max(np.abs(lam * v))
     assert r.small_theta_rate > 0 and r.theta_range == () and not r.reachable
     assert all(p[2] > 1 for p in r.theta_pairs) and np.all(r.rho_theta > 1)
     c = ss.cross_check(r, 1.0, iterations=150)                 # the scheme started on the census state

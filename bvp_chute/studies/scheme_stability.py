@@ -246,6 +246,9 @@ class StabilityResult:
         rho of dPhi_1/dx (unrelaxed, Theta = 1).
     leading_eigenvalue : complex
         lambda_1, the eigenvalue of largest modulus.
+    leading_vector : ndarray (2n + 1,)
+        lambda_1's eigenvector on x = (w_1..w_n, nu_1..nu_n, u_w), complex, scaled so that its largest
+        relative entry (w / max w, nu / max nu, u_w / |u_w|) is 1.
     leading_shares : dict
         {"w", "nu", "slip"}: share of the squared norm of lambda_1's eigenvector (each part scaled
         by its variable's largest value) in each variable.
@@ -304,6 +307,7 @@ class StabilityResult:
     slip_difference: float
     spectral_radius: float
     leading_eigenvalue: complex
+    leading_vector: np.ndarray = field(repr=False)
     leading_shares: dict
     leading_peak_eta: dict
     eigenvalues: np.ndarray = field(repr=False)
@@ -735,7 +739,8 @@ def _nan_result(fp, t0):
         slip_velocity=math.nan, converged_fixed_point=False, fixed_point_residual=fp.residual,
         scheme_residual=math.nan, newton_iterations=fp.newton_iterations, map_nu_tol=fp.map_nu_tol,
         distance_to_census_state=math.nan, slip_difference=math.nan, spectral_radius=math.nan,
-        leading_eigenvalue=complex(math.nan, math.nan), leading_shares={k: math.nan for k in PARTS},
+        leading_eigenvalue=complex(math.nan, math.nan), leading_vector=np.array([]),
+        leading_shares={k: math.nan for k in PARTS},
         leading_peak_eta={"w": math.nan, "nu": math.nan}, eigenvalues=np.array([]),
         jacobian_step_difference=math.nan, eigenvalue_step_difference=math.nan, small_theta_rate=math.nan,
         thetas=np.array([]), rho_theta=np.array([]), naive_rho_theta=np.array([]), theta_range=(), theta_pairs=(),
@@ -942,6 +947,8 @@ def scheme_stability(scene: Scene, state, options: StabilityOptions | None = Non
     lam1_b = leading(A2)
     v = vec[:, 0]
     v_w, v_n, v_u = np.abs(v[:n]) / np.max(np.abs(w)), np.abs(v[n:2 * n]) / np.max(nu), abs(v[2 * n]) / abs(uw)
+    top = float(max(np.max(v_w), np.max(v_n), v_u))
+    v, v_w, v_n, v_u = v / top, v_w / top, v_n / top, v_u / top
     tot = float(np.sum(v_w**2) + np.sum(v_n**2) + v_u**2)
     shares = {"w": float(np.sum(v_w**2)) / tot, "nu": float(np.sum(v_n**2)) / tot, "slip": float(v_u**2) / tot}
     peaks = {"w": float(eta[int(np.argmax(v_w))]), "nu": float(eta[int(np.argmax(v_n))])}
@@ -961,7 +968,8 @@ def scheme_stability(scene: Scene, state, options: StabilityOptions | None = Non
         converged_fixed_point=True, fixed_point_residual=fp.residual, scheme_residual=fp.scheme_residual,
         newton_iterations=fp.newton_iterations, map_nu_tol=fp.map_nu_tol,
         distance_to_census_state=fp.distance_to_census_state, slip_difference=fp.slip_difference,
-        spectral_radius=float(abs(lam1)), leading_eigenvalue=lam1, leading_shares=shares, leading_peak_eta=peaks,
+        spectral_radius=float(abs(lam1)), leading_eigenvalue=lam1, leading_vector=v, leading_shares=shares,
+        leading_peak_eta=peaks,
         eigenvalues=lam, jacobian_step_difference=_step_difference(A1, A2, w, nu, uw),
         eigenvalue_step_difference=min(abs(lam1_b - lam1), abs(lam1_b - lam1.conjugate())) / abs(lam1),
         small_theta_rate=rate, thetas=thetas,
