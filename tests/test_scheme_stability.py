@@ -33,7 +33,7 @@ from bvp_chute.studies import paper_scheme as ps
 from bvp_chute.studies import scheme_stability as ss
 
 #: a coarse Theta scan (each point an eigenproblem of order 2n + 1 = 301)
-FAST = ss.StabilityOptions(theta_points=10, theta_grid=(0.5, 1.0), theta_tol=1e-3)
+FAST = ss.SchemeStabilityOptions(theta_points=10, theta_grid=(0.5, 1.0), theta_tol=1e-3)
 
 
 @pytest.fixture(autouse=True)
@@ -105,7 +105,7 @@ def test_colored_differences_agree_with_column_differences_at_another_step(fig10
 def test_fixed_point_is_the_census_state_to_the_scheme_order():
     sc = BUILTIN["fig9"]
     st = census(sc).states[0]
-    r = {n: ss.fixed_point(sc, st, ss.StabilityOptions(n=n)) for n in (150, 300)}
+    r = {n: ss.fixed_point(sc, st, ss.SchemeStabilityOptions(n=n)) for n in (150, 300)}
     for x in r.values():
         assert x.status == "converged" and x.converged
         assert x.residual < x.options.newton_tol and x.scheme_residual < 1e-12
@@ -163,7 +163,7 @@ def test_newton_that_does_not_converge_reports_a_status_not_numbers():
     """n = 75 cannot hold figure 10's dense surface layer: the census profile is not in Newton's basin."""
     sc = BUILTIN["fig10"]
     st = census(sc).states[1]
-    r = ss.scheme_stability(sc, st, ss.StabilityOptions(n=75, theta_points=2, theta_grid=(1.0,)))
+    r = ss.scheme_stability(sc, st, ss.SchemeStabilityOptions(n=75, theta_points=2, theta_grid=(1.0,)))
     assert r.status in ("not_converged", "failed") and not r.converged_fixed_point and r.reason
     assert math.isnan(r.spectral_radius) and r.reachable is None and r.theta_range == ()
     with pytest.raises(ValueError, match="result"):
@@ -172,13 +172,13 @@ def test_newton_that_does_not_converge_reports_a_status_not_numbers():
 
 def test_inputs_are_checked_before_any_work(fig10):
     with pytest.raises(ValueError, match="n = 3"):
-        ss.StabilityOptions(n=3)
+        ss.SchemeStabilityOptions(n=3)
     with pytest.raises(ValueError, match="fd_step"):
-        ss.StabilityOptions(fd_step=0.0)
+        ss.SchemeStabilityOptions(fd_step=0.0)
     with pytest.raises(ValueError, match="theta_grid"):
-        ss.StabilityOptions(theta_grid=(0.5, 1.5))
+        ss.SchemeStabilityOptions(theta_grid=(0.5, 1.5))
     with pytest.raises(ValueError, match="printed"):
-        ss.StabilityOptions(printed=frozenset({"51"}))
+        ss.SchemeStabilityOptions(printed=frozenset({"51"}))
     st = census(BUILTIN["fig10"]).states[0]
     from dataclasses import replace
     with pytest.raises(ValueError, match="state.solution"):

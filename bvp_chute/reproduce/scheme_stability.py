@@ -18,7 +18,7 @@ import math
 from ..model import ModelOptions
 from ..model.scenes import BUILTIN
 from ..solve.census import census
-from ..studies.scheme_stability import StabilityOptions, cross_check, scheme_stability
+from ..studies.scheme_stability import SchemeStabilityOptions, cross_check, scheme_stability
 from ..studies.warned import merged, recording, summary
 from .cases import distinct_sets
 
@@ -57,7 +57,7 @@ def row(set_name, names, reading, scene, state, options=None) -> dict:
                 holdup=float(state.holdup), census_slip=float(state.slip_velocity), w_top=float(state.w_top),
                 max_nu=float(state.max_nu))
     try:
-        r = scheme_stability(scene, state, options or StabilityOptions())
+        r = scheme_stability(scene, state, options or SchemeStabilityOptions())
     except ValueError as e:                       # no profile to start from, or the scheme cannot run it
         return {**base, "status": "refused", "reason": str(e)}
     d = {**base, **r.summary()}
@@ -84,7 +84,7 @@ def row(set_name, names, reading, scene, state, options=None) -> dict:
     return d
 
 
-def run(readings=READINGS_STUDIED, options: StabilityOptions | None = None) -> dict:
+def run(readings=READINGS_STUDIED, options: SchemeStabilityOptions | None = None) -> dict:
     """The study: {"rows": one per census state, "sets": one per (set, reading) studied, "warnings": those
     raised outside the scheme's runs of the cross-checks (each check has its own "warnings")}."""
     with recording() as counts:

@@ -333,8 +333,8 @@ def _dip_crosses(lw3, r3):
     return (np.sign(rv) != np.sign(rb)) or abs(rv) < 0.25 * abs(rb) and a < xv < c
 
 
-#: a fold within this relative distance of the range's ends is the curve leaving the range: dropped
-FOLD_EDGE = 1e-6
+#: a fold within this relative distance of the range's ends is the curve leaving the range (seen at 1e-7 to 2e-6): dropped
+FOLD_EDGE = 1e-4
 #: the edge of a blow-up is looked at this many times, EDGE_POINTS trajectories each time
 EDGE_LEVELS, EDGE_POINTS = 5, 15
 #: points per bracket in the refinement: Chebyshev-Lobatto nodes in ln w_top

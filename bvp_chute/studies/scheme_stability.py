@@ -85,7 +85,7 @@ from ..spec import Integer, Interval, check_fields
 from .paper_scheme import (PRINTABLE, Model, PaperOptions, Profile, banded_matvec, cosine_grid, discrete_residual,
                            first_height, integrate_u, next_height, solve_nu, solve_paper, sweep, w_system)
 
-#: What each option of StabilityOptions allows.
+#: What each option of SchemeStabilityOptions allows.
 FIELDS = {
     "n": Integer(5),
     "fd_step": Interval(0.0, 1e-2),
@@ -105,7 +105,7 @@ PARTS = ("w", "nu", "slip")
 
 
 @dataclass(frozen=True)
-class StabilityOptions:
+class SchemeStabilityOptions:
     """Options of :func:`scheme_stability`.
 
     Attributes
@@ -280,7 +280,7 @@ class StabilityResult:
     best_theta, best_rho : float
         The equal Theta of the scan with the smallest rho, and that rho.
     wall_time_s : float
-    options : StabilityOptions
+    options : SchemeStabilityOptions
     census_profile : callable
         The census state's collocation profile (eta -> dict of u, nu, w), flat above its domain.
     """
@@ -323,7 +323,7 @@ class StabilityResult:
     best_theta: float
     best_rho: float
     wall_time_s: float
-    options: StabilityOptions = field(repr=False, default=None)
+    options: SchemeStabilityOptions = field(repr=False, default=None)
     census_profile: object = field(repr=False, default=None)
 
     def profile(self):
@@ -578,7 +578,7 @@ def _map(M, eta, x, N0, popt):
     return _pack(w1, nu1, uw1)
 
 
-def _nu_tol(M, eta, x, N0, opt: StabilityOptions):
+def _nu_tol(M, eta, x, N0, opt: SchemeStabilityOptions):
     """The tightest tolerance of (62)'s Newton, from ``opt.nu_tol`` up by factors of 10 to the scheme's
     1e-11, that the Newton reaches at x (near packing round-off in z = 1 - nu/nu_m bounds it)."""
     n = eta.size
@@ -592,7 +592,7 @@ def _nu_tol(M, eta, x, N0, opt: StabilityOptions):
     return max(tol, opt.nu_tol)
 
 
-def _newton(M, eta, x, N0, opt: StabilityOptions):
+def _newton(M, eta, x, N0, opt: SchemeStabilityOptions):
     """Newton on x - Phi_1(x) = 0 with backtracking; returns (x, residual, iterations, ok, reason, nu_tol)."""
     n = eta.size
     nu_tol = _nu_tol(M, eta, x, N0, opt)
@@ -779,7 +779,7 @@ class FixedPoint:
         (u_w - census slip) / census slip (NaN if not converged).
     census_profile : callable
         The census state's collocation profile (eta -> dict of u, nu, w), flat above its domain.
-    options : StabilityOptions
+    options : SchemeStabilityOptions
     """
 
     status: str
@@ -802,7 +802,7 @@ class FixedPoint:
     distance_to_census_state: float
     slip_difference: float
     census_profile: object = field(repr=False)
-    options: StabilityOptions = field(repr=False)
+    options: SchemeStabilityOptions = field(repr=False)
 
     @property
     def converged(self) -> bool:
@@ -811,9 +811,9 @@ class FixedPoint:
 
 def _checked(scene, state, options):
     """(options, scene at the state's holdup, Problem) or ValueError, before any work."""
-    opt = options if options is not None else StabilityOptions()
-    if not isinstance(opt, StabilityOptions):
-        raise ValueError(f"options = {opt!r} is not valid; allowed: a StabilityOptions or None")
+    opt = options if options is not None else SchemeStabilityOptions()
+    if not isinstance(opt, SchemeStabilityOptions):
+        raise ValueError(f"options = {opt!r} is not valid; allowed: a SchemeStabilityOptions or None")
     if not hasattr(state, "verdict") or not hasattr(state, "holdup"):
         raise ValueError(f"state = {state!r} is not valid; allowed: a CensusState (census(scene).states)")
     sol = getattr(state, "solution", None)
@@ -835,7 +835,7 @@ def _checked(scene, state, options):
     return opt, sc, P
 
 
-def fixed_point(scene: Scene, state, options: StabilityOptions | None = None) -> FixedPoint:
+def fixed_point(scene: Scene, state, options: SchemeStabilityOptions | None = None) -> FixedPoint:
     """Step (a): the census state on the scheme's grid, converged by Newton on x - Phi_1(x) = 0.
 
     The grid is the one ``solve_paper`` would choose from the state's profile for its holdup (H by
@@ -849,7 +849,7 @@ def fixed_point(scene: Scene, state, options: StabilityOptions | None = None) ->
         The scene of the census (a holdup or a height; the state's own holdup is used).
     state : CensusState
         One of ``census(scene).states`` whose collocation polish converged (``state.solution``).
-    options : StabilityOptions, optional
+    options : SchemeStabilityOptions, optional
 
     Returns
     -------
@@ -905,7 +905,7 @@ def fixed_point(scene: Scene, state, options: StabilityOptions | None = None) ->
         census_profile=prof, options=opt)
 
 
-def scheme_stability(scene: Scene, state, options: StabilityOptions | None = None) -> StabilityResult:
+def scheme_stability(scene: Scene, state, options: SchemeStabilityOptions | None = None) -> StabilityResult:
     """Linear stability of the §5 iteration at a census state (module docstring): (a) the fixed point
     (:func:`fixed_point`), (b) the Jacobian of Phi_1 there and its spectrum, (c) the relaxed map.
 
@@ -916,7 +916,7 @@ def scheme_stability(scene: Scene, state, options: StabilityOptions | None = Non
     state : CensusState
         One of ``census(scene).states``, with its collocation polish (``state.solution``
         converged, so that it has a profile).
-    options : StabilityOptions, optional
+    options : SchemeStabilityOptions, optional
 
     Returns
     -------
@@ -1136,6 +1136,6 @@ def cross_check(result: StabilityResult, theta_w: float = 1.0, theta_v: float | 
                       status=r.status, iterations=r.iterations, residual=res, distance_to_fixed_point=dist)
 
 
-__all__ = ["FIELDS", "PARTS", "STARTS", "STATUSES", "CrossCheck", "FixedPoint", "MapJacobian", "StabilityOptions",
+__all__ = ["FIELDS", "PARTS", "STARTS", "STATUSES", "CrossCheck", "FixedPoint", "MapJacobian", "SchemeStabilityOptions",
            "StabilityResult", "cross_check", "fixed_point", "jacobi_jacobian", "map_jacobian", "relaxed_jacobian",
            "leading", "scaled_jacobian", "scheme_stability", "spectral_radius"]
