@@ -393,7 +393,8 @@ def _cmd_solve(args, run) -> int:
     _print_solution(sol, paths)
     if extra.get("stable") is not None or sol.status == "converged":
         verdict = {True: "stable", False: "unstable", None: "stability not certain"}[extra.get("stable")]
-        _say(f"  linear stability: {verdict} (growth rate {extra.get('growth_rate')}, "
+        g = extra.get("growth_rate")
+        _say(f"  linear stability: {verdict} (growth rate {'-' if g is None else f'{g:.6g}'}, "
              f"{extra.get('unstable_eigenvalues')} unstable eigenvalue(s); {extra.get('stability_status')}); "
              "`chute stability` for every state")
     return 0 if sol.success else 1

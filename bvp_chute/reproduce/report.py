@@ -376,16 +376,19 @@ def stability_section(cases: dict) -> list:
             stable_flows = 0
             for i, s in enumerate(case.states):
                 sb = s.stability or {}
-                g = sb.get("growth_rate")
+                failed = sb.get("stability_status") == "failed"
+                g = None if failed else sb.get("growth_rate")
                 st = sb.get("stable")
                 word = "-" if not sb else ("yes" if st else "no" if st is False else "not certain")
-                if sb.get("stability_status") not in (None, "converged"):
+                if failed:
+                    word = "not computed: " + short_verdict(sb.get("stability_message", ""))
+                elif sb.get("stability_status") not in (None, "converged"):
                     word += f" ({sb.get('stability_status')})"
                 if st and s.flowing:
                     stable_flows += 1
                 lines.append(f"| {case.scene} | `{rd}` | {i + 1} | {s.verdict} | {_f(s.slip_velocity, '.4g')} | "
                              f"{_f(s.height['0.01'], '.4g')} | {'-' if g is None else f'{g:.4g}'} | "
-                             f"{sb.get('unstable_eigenvalues', '-')} | {word} |")
+                             f"{'-' if failed else sb.get('unstable_eigenvalues', '-')} | {word} |")
             counts.setdefault(rd, []).append((case.scene, len(case.states), stable_flows))
     lines += [""]
     for rd, rows in counts.items():
@@ -393,6 +396,33 @@ def stability_section(cases: dict) -> list:
         lines.append(f"- `{rd}`: {sum(f for _, _, f in rows)} stable flowing state(s) in {len(rows)} case(s); "
                      f"cases with several states: {', '.join(multi) if multi else 'none'}.")
     return lines
+
+
+def scheme_vs_stability(rows, cases) -> list:
+    """Each state the §5 scheme study has beside its linear stability (the same state: the case of its set
+    and reading whose slip agrees to 1e-6): does the scheme reach exactly the stable states?"""
+    pairs = []
+    for d in rows:
+        by = cases.get(d.get("reading"), {})
+        case = by.get(d.get("set"))
+        slip = d.get("census_slip")
+        if case is None or slip is None or d.get("reachable") is None:
+            continue
+        match = [s for s in case.states if s.stability and math.isfinite(s.slip_velocity)
+                 and abs(s.slip_velocity - slip) <= 1e-6 * max(abs(slip), 1.0)]
+        if len(match) == 1 and match[0].stability.get("stable") is not None:
+            pairs.append((d, match[0].stability["stable"]))
+    if not pairs:
+        return ["(No state of the scheme study could be matched to a case state.)"]
+    same = [p for p in pairs if bool(p[0]["reachable"]) == bool(p[1])]
+    odd = [f"{d['set']} `{d['reading']}` slip {_f(d['census_slip'], '.4g')}: "
+           f"{'reached' if d['reachable'] else 'not reached'}, {'stable' if st else 'unstable'}" for d, st in pairs
+           if bool(d["reachable"]) != bool(st)]
+    return [f"Against the linear stability of the same states (previous section): the scheme reaches (with some "
+            f"Theta) exactly the linearly stable ones in {len(same)} of {len(pairs)} states"
+            + (f"; the others: {'; '.join(odd)}." if odd else ".")
+            + " Unreachable means an eigenvalue of the sweep's Jacobian above 1 for every Theta; unstable, a "
+              "growth rate above 0: two different operators."]
 
 
 def errata_section(cases: dict) -> list:
@@ -562,6 +592,7 @@ def _report(target, numbers, readings, cases, sections, stated, concl, scan, sec
     if scheme is not None:
         from .scheme_stability import section as scheme_section
         lines += ["## The paper's own iteration: which states it can reach", ""] + scheme_section(scheme) + [""]
+        lines += scheme_vs_stability(scheme, cases) + [""]
     lines += ["## Robustness to the closure", ""] + closure_section(cases) + [""]
     lines += ["## How much each erratum choice moves the results", ""] + errata_section(cases) + [""]
     if walls is not None:
