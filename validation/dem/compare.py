@@ -651,8 +651,14 @@ def _stability_lines(doc) -> list[str]:
         land = tr[case]["main"].get("landing", {})
         fate = land.get("fate", tr[case]["main"].get("status"))
         when = land.get("landed_at")
-        words = (f"lands on the census {land.get('verdict')} state (within 1e-3 from t = {when:g})"
-                 if fate == "census state" and when is not None else f"{fate}")
+        if fate == "census state" and when is not None:
+            words = f"lands on the census {land.get('verdict')} state (within 1e-3 from t = {when:g})"
+        elif fate == "rest":
+            t_rest = land.get("arrest_time")
+            words = ("comes to rest, a packed bed the census does not list"
+                     + (f" (the mean velocity extrapolated to 0 at t = {t_rest:.0f})" if t_rest is not None else ""))
+        else:
+            words = f"ends: {fate}"
         out.append(f"- **{case}** (DEM: {doc['cases'][case]['dem_verdict']}). Model states: {states}. The model's "
                    f"transient from the DEM's start {words}.")
     return out
