@@ -453,6 +453,13 @@ def _solve_all(sf, opt, out, run, jobs=1, args=None) -> int:
 CENSUS_DRAWN = (0.1, 20.0)
 
 
+def _scene_target(sc) -> dict:
+    """The census target a scene gives by itself: its holdup, else its height at its surface nu."""
+    if sc.holdup is not None:
+        return {"holdup": sc.holdup}
+    return {"height": sc.height, "surface_nu": sc.surface_nu}
+
+
 def _census_task(task):
     """One census (top level: runs in a worker with --jobs)."""
     from .solve.census import census
@@ -482,10 +489,8 @@ def _cmd_census(args, run) -> int:
         if not (math.isfinite(args.height) and 0 < args.height <= 1e6):
             raise _Usage(f"--height = {args.height!r} is not valid; allowed: 0 < height <= 1e6")
         target = {"height": args.height, "surface_nu": sc.surface_nu}
-    elif sc.holdup is not None:
-        target = {"holdup": sc.holdup}
     else:
-        target = {"height": sc.height, "surface_nu": sc.surface_nu}
+        target = _scene_target(sc)
     if isinstance(target.get("holdup"), float):
         m = target["holdup"]
         drawn = {"holdup": (min(CENSUS_DRAWN[0], m / 10.0), max(CENSUS_DRAWN[1], 2.0 * m))}
@@ -558,17 +563,15 @@ def _cmd_stability(args, run) -> int:
         except ValueError:
             raise _Usage(f"--meshes = {args.meshes!r} is not valid; allowed: increasing integers N1,N2,... in "
                          "[8, 2000], two or more") from None
-    if sc.wall not in _unsteady_walls():
-        raise _Usage(f"wall = {sc.wall!r} leaves the slip free: the unsteady balances cover the walls "
-                     f"{', '.join(_unsteady_walls())}")
+    from .solve.unsteady import not_covered
+    if not_covered(sc.wall):
+        raise _Usage(not_covered(sc.wall))
     if args.holdup is not None:
         target = {"holdup": args.holdup}
     elif args.height is not None:
         target = {"height": args.height, "surface_nu": sc.surface_nu}
-    elif sc.holdup is not None:
-        target = {"holdup": sc.holdup}
     else:
-        target = {"height": sc.height, "surface_nu": sc.surface_nu}
+        target = _scene_target(sc)
     out = run.out_dir(args.out)
     c = census(sc, **target)
     pairs = census_stability(c, opt)
@@ -598,11 +601,6 @@ def _cmd_stability(args, run) -> int:
     for p in paths:
         print(f"  wrote {p}")
     return 0 if any(st.flowing and sb.stable for st, sb in pairs) else 1
-
-
-def _unsteady_walls():
-    from ._generated import unsteady
-    return unsteady.WALLS
 
 
 def _wrapped(text, width=100, indent="  "):

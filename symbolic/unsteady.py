@@ -48,7 +48,7 @@ import sympy as sp
 from . import constitutive as C
 from . import system as S
 from . import walls as Wa
-from .constitutive import nu, z, NU_M
+from .constitutive import nu
 
 # the fields' m-derivatives and the time derivatives at fixed m (the material ones)
 w = sp.Symbol("w", positive=True)
@@ -136,7 +136,6 @@ def balances(switched: bool = False) -> Balances:
     Pi, Sx, K = (sp.simplify(e.subs(to_m)) for e in (E.Pi, E.S, E.K))
     prod = sp.simplify(E.production.subs(to_m))
     eps = sp.simplify(E.dissipation.subs(to_m))
-    T = w**2
     T_m = 2 * w * w_m
     T_t = sp.Symbol("T_t", real=True)
     # Eulerian rates in terms of material ones: f_t|eta = f_t|m + v nu f_m, f_eta = -nu f_m
@@ -154,7 +153,6 @@ def balances(switched: bool = False) -> Balances:
         rates[name] = sp.expand(sol[0])
     if v in set().union(*(e.free_symbols for e in rates.values())):
         raise RuntimeError("a material rate still depends on v: the mass coordinate did not absorb the convection")
-    del T
     return Balances(Pi=Pi, S=Sx, K=K, rates=rates, eulerian=E)
 
 
@@ -165,7 +163,6 @@ def steady_check() -> dict:
     B = balances()
     red = C.reduce_laws()
     at_rest = {v_m: 0}
-    N_m = sp.Symbol("N_m")
     out = {
         "Pi = N (30)": sp.simplify(B.Pi.subs(at_rest) - red.N_hat.subs(C.W, w)),
         "(27)": sp.simplify(sp.solve(B.rates["v"], Pi_m)[0] * (-nu) - (-nu * cos_a)),
@@ -175,7 +172,6 @@ def steady_check() -> dict:
     K_m_steady = sp.solve(B.rates["T"].subs(at_rest), K_m)[0]
     lhs29 = -nu * K_m_steady - red.S_hat.subs({C.W: w, C.DU: -nu * u_m}) * (-nu * u_m) + red.eps_hat.subs(C.W, w)
     out["(29)"] = sp.simplify(lhs29)
-    del N_m
     return out
 
 
@@ -253,4 +249,3 @@ def wall_terms(name: str):
 
 __all__ = ["Balances", "Eulerian", "TERM_NAMES", "VARS", "VAR_NAMES", "WALL_VARS_NAMES", "balances", "eulerian",
            "factored_terms", "steady_check", "wall_terms"]
-del z, NU_M

@@ -54,7 +54,7 @@ def test_terms_match_sympy(forms, rng):
     J = J.subs(U.sin_a, U.tan_a * U.cos_a)
     defs = S.build_factored().definitions
     chi_e, chi1_e, chi2_e = Cl.chi_derivatives("ma_ahmadi")
-    full = {S.COEFFICIENT_SYMBOLS[n]: defs[n] for n in gen_u_names() if n != "chi"}
+    full = {S.COEFFICIENT_SYMBOLS[n]: defs[n] for n in S.COEFFICIENT_NAMES if n != "chi"}
     flat = [e.subs(full) for e in exprs] + [J[i, j].subs(full) for i in range(7) for j in range(6)]
     flat = [e.subs({S.chi2: chi2_e, S.chi1: chi1_e}).subs(S.COEFFICIENT_SYMBOLS["chi"], chi_e) for e in flat]
     args = (U.nu, U.w, U.nu_m, U.v_m, U.u_m, U.w_m) + S.PARAMS
@@ -70,11 +70,6 @@ def test_terms_match_sympy(forms, rng):
             want = [float(v) for v in f(*(_mp(v) for v in (*vals, *p)), _mp(1 - nu / NU_M))]
         scale = max(1.0, max(abs(v) for v in want))
         assert np.allclose(got, want, rtol=1e-11, atol=1e-11 * scale)
-
-
-def gen_u_names():
-    from bvp_chute import _generated as gen
-    return gen.COEFFICIENT_NAMES
 
 
 @pytest.mark.parametrize("wall", gen_u.WALLS)

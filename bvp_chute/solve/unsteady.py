@@ -34,6 +34,15 @@ from .problem import Problem
 FIELDS = ("nu", "v", "u", "w")
 
 
+def not_covered(wall: str) -> str:
+    """Why the unsteady balances cannot take the wall ``wall`` ('' where they can): a wall that leaves the
+    slip free fixes S/N at the wall instead of the slip, and its condition is not among the generated ones."""
+    if wall in gen_u.WALLS:
+        return ""
+    return (f"wall = {wall!r} leaves the slip free (its momentum condition fixes S/N at the wall, not the slip): "
+            f"the unsteady balances cover the walls {', '.join(gen_u.WALLS)}")
+
+
 def chebyshev(n: int, M: float):
     """Chebyshev-Gauss-Lobatto points m_j = M (1 - cos(j pi/n))/2 on [0, M] and the differentiation
     matrix D (Trefethen, Spectral Methods in MATLAB, cheb), rows summing to zero exactly."""
@@ -62,9 +71,9 @@ class Columns:
         if not (isinstance(n, (int, np.integer)) and 8 <= n <= 2000):
             raise ValueError(f"n = {n!r} is not valid; allowed: an integer in [8, 2000]")
         name = problem.scene.wall
-        if name not in gen_u.WALLS:
-            raise ValueError(f"wall = {name!r} leaves the slip free (its momentum condition fixes S/N at the wall, "
-                             f"not the slip): the unsteady balances cover the walls {', '.join(gen_u.WALLS)}")
+        why = not_covered(name)
+        if why:
+            raise ValueError(why)
         self.P = problem
         self.n = int(n)
         self.M = problem.holdup
@@ -260,5 +269,5 @@ def initial_from_solution(cols: Columns, sol) -> np.ndarray:
     return np.concatenate([nu, v, u, w])
 
 
-__all__ = ["Columns", "FIELDS", "Steady", "chebyshev", "initial_from_solution"]
+__all__ = ["Columns", "FIELDS", "Steady", "chebyshev", "initial_from_solution", "not_covered"]
 del math

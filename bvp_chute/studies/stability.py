@@ -31,8 +31,7 @@ import scipy.linalg as sla
 
 from ..model import Scene
 from ..solve.problem import Problem
-from .._generated.unsteady import WALLS as UNSTEADY_WALLS
-from ..solve.unsteady import Columns, initial_from_solution
+from ..solve.unsteady import Columns, initial_from_solution, not_covered
 
 #: the Chebyshev degrees by default: the growth rate must agree to rtol across the last two refinements
 MESHES = (96, 128, 192)
@@ -192,9 +191,8 @@ def state_stability(scene: Scene, holdup: float, solution, slip: float | None = 
     if solution is None or (getattr(solution, "profiles", None) is None and len(getattr(solution, "N", ())) < 2):
         return _failed("the state has no collocation profile to start from (census polish off or failed)", options=opt)
     P = Problem.from_scene(scene, holdup)
-    if scene.wall not in UNSTEADY_WALLS:
-        return _failed(f"wall = {scene.wall!r} leaves the slip free: the unsteady balances cover the walls "
-                       f"{', '.join(UNSTEADY_WALLS)}", options=opt)
+    if not_covered(scene.wall):
+        return _failed(not_covered(scene.wall), options=opt)
     spectra, by_mesh, last = [], [], None
     for n in opt.meshes:
         cols = Columns(P, n)
