@@ -181,8 +181,8 @@ def dense_fate_task(sign: int, n: int = 128, eps: float = 1e-3, t_end: float = 8
     cols = Columns(Problem.from_scene(sc, st.holdup), n)
     s = cols.steady(initial_from_solution(cols, st.solution))
     lam, q = TR.leading_mode(cols, s.y)
-    tr = TR.integrate(sc, s.y + sign * eps * q, t_end, columns=cols, rtol=1e-8, stop=TR.ComingToRest(cols, fraction=0.2),
-                      wall_clock=500.0)
+    # no wall-clock budget: where a run ends must not depend on the machine's load
+    tr = TR.integrate(sc, s.y + sign * eps * q, t_end, columns=cols, rtol=1e-8, stop=TR.ComingToRest(cols, fraction=0.2))
     dev = tr.deviation(s.y)
     keep = np.unique(np.linspace(0, tr.t.size - 1, 400).astype(int))
     st_list = _states(sc)
@@ -224,7 +224,7 @@ def dem_task(name: str, label: str, changes: dict) -> dict:
     y0 = TR.rest_start(cols, info["nu0"], w0, opts["surface_mass"])
     t_dem = float(info["meta"]["t_end"])
     tr = TR.integrate(sc, y0, T_MODEL, columns=cols, rtol=opts["rtol"], t_save=_saves(t_dem, T_MODEL),
-                      stop=TR.ComingToRest(cols, fraction=0.2), wall_clock=550.0)
+                      stop=TR.ComingToRest(cols, fraction=0.2))
     states = _states(sc)
     out = dict(case=name, label=label, options={**opts, "w0": w0}, nu0=info["nu0"], status=tr.status,
                message=tr.message, stats=tr.stats, landing=landing(tr, states), states=states, at=_at(tr, TABLE_TIMES))
