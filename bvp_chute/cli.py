@@ -1082,8 +1082,10 @@ def main(argv=None) -> int:
             run.quiet = args.quiet
             sink = open(os.devnull, "w") if args.quiet else (sys.stderr if args.json else real_stdout)
             try:
-                with contextlib.redirect_stdout(sink):
+                with contextlib.redirect_stdout(sink), _lost_interrupts() as lost:
                     rc = _COMMANDS[args.cmd](args, run)
+                    if lost:                   # a Ctrl-C that Python dropped inside a callback of its own
+                        raise KeyboardInterrupt
             finally:
                 if args.quiet:
                     sink.close()
@@ -1128,6 +1130,43 @@ def main(argv=None) -> int:
 
 #: the exit code of a command whose stdout was closed by its reader (killed by SIGPIPE: 128 + 13)
 EXIT_PIPE = 141
+
+
+@contextlib.contextmanager
+def _lost_interrupts():
+    """Keep the Ctrl-C that Python would drop.
+
+    A KeyboardInterrupt raised while the interpreter runs a callback of its own (a weakref callback of
+    the import system's module locks, a ``__del__``) cannot propagate: Python prints "Exception ignored
+    in ..." and goes on, and the command would finish with exit 0 as if never interrupted. While the
+    command runs, such an interrupt is recorded here instead of printed and raised again in the next
+    Python function the main thread enters (a one-shot trace function), so that the work stops there;
+    the yielded list is non-empty when one was seen, and :func:`main` then ends the run as interrupted
+    even if the work completed first.
+    """
+    import threading
+    seen: list = []
+    previous_hook = sys.unraisablehook
+
+    def deliver(frame, event, arg):
+        sys.settrace(None)
+        raise KeyboardInterrupt
+
+    def hook(unraisable):
+        if not issubclass(unraisable.exc_type, KeyboardInterrupt):
+            previous_hook(unraisable)
+            return
+        seen.append(unraisable.exc_type)
+        if threading.current_thread() is threading.main_thread() and sys.gettrace() is None:
+            sys.settrace(deliver)             # not under a debugger or a coverage tracer: leave theirs
+
+    sys.unraisablehook = hook
+    try:
+        yield seen
+    finally:
+        sys.unraisablehook = previous_hook
+        if sys.gettrace() is deliver:
+            sys.settrace(None)
 
 
 def _silence(stream):

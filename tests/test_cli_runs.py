@@ -123,6 +123,42 @@ def test_ctrl_c_with_json_still_prints_one_json_document(tmp_path):
     assert err.strip().splitlines() == [f"chute: interrupted; {Path('x') / 'run.json'} marks the run interrupted"]
 
 
+def test_a_ctrl_c_that_python_drops_inside_a_callback_still_ends_the_run_interrupted(capsys, monkeypatch):
+    # The interrupt CI once lost: SIGINT arrived while the import system ran a weakref callback of its
+    # module locks; Python printed "Exception ignored in ... KeyboardInterrupt" and the command went on to
+    # exit 0. Here the same drop happens on purpose, in a command that would otherwise finish normally.
+    import weakref
+    from bvp_chute import cli
+    after = []
+
+    def command(args, run):
+        class Held:
+            pass
+        held = Held()
+
+        def callback(_):
+            raise KeyboardInterrupt           # raised where Python cannot propagate it
+        ref = weakref.ref(held, callback)
+        del held                               # the callback runs now; its exception is "ignored"
+        def more_work():
+            after.append(ref)
+        more_work()                            # the interrupt, raised again on entry, stops the work here
+        return 0
+
+    monkeypatch.setitem(cli._COMMANDS, "scenes", command)
+    assert main(["scenes", "--json"]) == 130
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["interrupted"] is True
+    assert captured.err.strip().splitlines() == ["chute: interrupted"]      # no "Exception ignored" lines
+    assert after == []
+
+
+def test_a_run_leaves_the_interpreter_hooks_as_it_found_them(capsys):
+    hook, trace = sys.unraisablehook, sys.gettrace()
+    assert main(["scenes"]) == 0
+    assert sys.unraisablehook is hook and sys.gettrace() is trace
+
+
 def test_a_normal_json_document_says_it_was_not_interrupted(tmp_path, capsys):
     assert main(["scenes", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["interrupted"] is False
