@@ -16,6 +16,13 @@ from bvp_chute.io.runlog import package_version
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _interactive_sigint():
+    """In the child, before it runs: SIGINT to its default, as a terminal gives it. A suite started in the
+    background by a non-interactive shell (``nohup pytest &``) ignores SIGINT, the children inherit that,
+    and Python then installs no KeyboardInterrupt handler: a Ctrl-C test would test the shell, not chute."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _chute(*args, cwd, **kw):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     return subprocess.run([sys.executable, "-m", "bvp_chute", *args], cwd=cwd, capture_output=True, text=True,
@@ -89,7 +96,8 @@ def test_quiet_prints_nothing_but_writes_everything(tmp_path, capsys):
 def test_ctrl_c_ends_with_one_line_exit_130_and_marks_the_run(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     p = subprocess.Popen([sys.executable, "-m", "bvp_chute", "extremes", "--out", "x", "--quiet"], cwd=tmp_path,
-                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_interactive_sigint)
     t0 = time.time()
     while not (tmp_path / "x" / "run.json").exists() and time.time() - t0 < 60:
         time.sleep(0.1)
@@ -108,7 +116,8 @@ def test_ctrl_c_ends_with_one_line_exit_130_and_marks_the_run(tmp_path):
 def test_ctrl_c_with_json_still_prints_one_json_document(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     p = subprocess.Popen([sys.executable, "-m", "bvp_chute", "extremes", "--out", "x", "--json", "--quiet"],
-                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=_interactive_sigint)
     # run.json appears (renamed into place whole) once the command is inside its run: a SIGINT from
     # then on is the user's Ctrl-C during the work
     t0 = time.time()
