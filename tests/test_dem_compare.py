@@ -132,6 +132,8 @@ def test_csv_matches_json(doc, csv_rows):
 def test_alpha_range_matches_dem_verdicts(doc):
     ar = doc["alpha_range"]
     assert set(ar) == set(dem_data.SWEEPS)
+    mdoc = json.loads((DATA / "mappings.json").read_text())
+    points = {c["case"]: c["points"] for c in mdoc["cases"]}
     for fam, names in dem_data.SWEEPS.items():
         for n in names:
             meta = dem_data.load_case(n)["meta"]
@@ -141,24 +143,171 @@ def test_alpha_range_matches_dem_verdicts(doc):
         for rd in READINGS:
             model = ar[fam]["model"][rd]
             assert set(ar[fam]["dem"]) <= set(model)
-            assert all(v["class"] in STATE_CLASSES + ("none",) for v in model.values())
-            flowing = sorted(float(a) for a, v in model.items() if v["class"] == "flowing")
+            # a 0.5 degree grid, without gaps, over the family's DEM angles +-1 degree
+            alphas = sorted(float(a) for a in model)
+            dem_alphas = sorted(float(a) for a in ar[fam]["dem"])
+            assert alphas[0] == dem_alphas[0] - 1.0 and alphas[-1] == dem_alphas[-1] + 1.0
+            assert np.allclose(np.diff(alphas), 0.5)
+            for a, v in model.items():
+                assert v["class"] in STATE_CLASSES + ("none",)
+                assert len(v["kinds"]) == len(v["classes"])
+                for cls, kind, mx in zip(v["classes"], v["kinds"], v["max_nu"]):
+                    if cls == "flowing":   # dense and dilute told apart by the stated threshold
+                        assert kind == ("flowing (dilute)" if mx < 0.3 else "flowing (dense)")
+                    else:
+                        assert kind == cls
+            flowing = sorted(float(a) for a, v in model.items() if "flowing" in v["classes"])
             assert ar[fam]["model_flowing_alphas"][rd] == flowing
-            # the alpha-range entry at a DEM case's alpha is that case's own result
+            # the entry at a DEM case's angle holds the census states the mapping study found there
             for n in names:
-                a = f"{dem_data.load_case(n)['meta']['parameters']['alpha_deg']:g}"
-                assert model[a]["classes"] == doc["cases"][n]["readings"][rd]["classes"]
+                alpha = dem_data.load_case(n)["meta"]["parameters"]["alpha_deg"]
+                want = [pt["model_class"] for pt in points[n] if pt["grid"] == "angle" and pt["mapping"] == "chosen"
+                        and pt["reading"] == rd and pt["alpha_deg"] == alpha and pt["model_class"] != "none"]
+                assert model[f"{alpha:g}"]["classes"] == want
+
+
+def test_every_run_states_its_variant_and_drift(doc, csv_rows):
+    """comparison.csv's start, kn, seed and drift_per_100tau columns, from the DEM data (the drift
+    recomputed here by a closed-form least-squares slope, not by dem_data's polyfit)."""
+    for r, c in zip(doc["rows"], csv_rows):
+        meta = dem_data.load_case(r["case"])["meta"]
+        p = meta["parameters"]
+        assert r["kn"] == p["kn"] and r["seed"] == p["seed"] and r["dt"] == p["dt"]
+        assert r["start"] == meta.get("variant", {}).get("start", "rest")
+        assert c["start"] == r["start"] and float(c["kn"]) == p["kn"] and int(c["seed"]) == p["seed"]
+        ts = meta["timeseries"]
+        w0, w1 = meta["profile_window"]
+        t, u = np.array(ts["t"]), np.array(ts["u"])
+        m = (t >= w0 - 1e-9) & (t <= w1 + 1e-9)
+        tm, um = t[m], u[m]
+        slope = float(((tm - tm.mean()) * (um - um.mean())).sum() / ((tm - tm.mean()) ** 2).sum())
+        assert r["drift_per_100tau"] == pytest.approx(100 * slope / abs(um.mean()), rel=1e-6, abs=1e-12)
+        assert _num(c["drift_per_100tau"]) == pytest.approx(r["drift_per_100tau"], rel=1e-9)
+        assert r["dem_window"] == pytest.approx(w1 - w0)
+
+
+def test_continued_runs_run_300_past_their_first_steady_pass(doc):
+    for case in doc["cases"]:
+        meta = dem_data.load_case(case)["meta"]
+        if meta["verdict"] == "steady" and meta.get("first_steady_t") is not None:
+            w0, w1 = meta["profile_window"]
+            assert w0 == pytest.approx(meta["first_steady_t"]) and w1 - w0 >= 300 - 1e-6, case
+
+
+def test_scenes_and_like_for_like_follow_from_the_data(doc):
+    """Recomputed here from the DEM metadata and the rows: a run is like for like only on the sphere
+    lattice, with a steady DEM state and a flowing model state with that wall; replicas share a scene."""
+    for case, c in doc["cases"].items():
+        meta = dem_data.load_case(case)["meta"]
+        assert c["scene"] == case.split("_kn")[0].split("_dt")[0].split("_seed")[0].split("_box")[0].split("_from_")[0]
+        flows = any(r["model_class"] == "flowing" for r in doc["rows"] if r["case"] == case)
+        like = meta["parameters"]["wall"] == "lattice" and meta["verdict"] == "steady" and flows
+        assert (c["like_for_like"]["verdict"] == "like for like") == like, case
+        if meta["parameters"]["wall"] != "lattice":
+            assert c["like_for_like"]["verdict"] != "like for like"
+            assert c["like_for_like"]["reasons"]
+
+
+def test_replicas_are_read_off_both_time_series(doc):
+    for r in doc["replicas"]:
+        a = dem_data.load_case(r["reference"])["meta"]["timeseries"]
+        b = dem_data.load_case(r["run"])["meta"]["timeseries"]
+        assert dem_data.scene_of(r["run"]) == dem_data.scene_of(r["reference"]) == r["scene"]
+        for t, ua, ub in r["u_series"]:
+            assert ua == pytest.approx(np.interp(t, a["t"], a["u"]), rel=1e-12)
+            assert ub == pytest.approx(np.interp(t, b["t"], b["u"]), rel=1e-12)
+        rel = [abs(ub - ua) / abs(ua) for _t, ua, ub in r["u_series"]]
+        assert r["u_series_max_rel"] == pytest.approx(max(rel), rel=1e-12)
+
+
+def test_mapping_study_covers_every_case_mapping_and_reading():
+    mdoc = json.loads((DATA / "mappings.json").read_text())
+    assert {c["case"] for c in mdoc["cases"]} == set(dem_data.ALL_CASES)
+    assert mdoc["readings"] == ["derived", "printed", "printed_wall", "paper_fit"]
+    for c in mdoc["cases"]:
+        meta = dem_data.load_case(c["case"])["meta"]
+        alpha = meta["parameters"]["alpha_deg"]
+        at = {(pt["reading"], pt["mapping"]) for pt in c["points"] if pt["grid"] == "mapping"}
+        n_map = len({pt["mapping"] for pt in c["points"] if pt["grid"] == "mapping"})
+        assert len(at) == 4 * n_map and n_map >= 3
+        assert all(pt["alpha_deg"] == alpha for pt in c["points"] if pt["grid"] == "mapping")
+        angles = sorted({pt["alpha_deg"] for pt in c["points"] if pt["grid"] == "angle"})
+        assert np.allclose(angles, alpha + np.array([-1.0, -0.5, 0.0, 0.5, 1.0]))
+        # the distance is the stated one: the largest factor between model and DEM over five numbers
+        for pt in c["points"]:
+            if pt["worst_factor"] is not None:
+                f = max(max(pt["numbers"][q] / c["dem"][q], c["dem"][q] / pt["numbers"][q])
+                        for q in ("slip", "surface_velocity", "mean_velocity", "bulk_nu", "H"))
+                assert pt["worst_factor"] == pytest.approx(f, rel=1e-9)
+
+
+def _dem_class_cases():
+    """One DEM case per wall class (rods, sphere lattice, random base, flat) with a flowing state in the
+    mapping study, the state to re-solve: (case, reading, mapping, state)."""
+    mdoc = json.loads((DATA / "mappings.json").read_text())
+    picked = {}
+    for c in mdoc["cases"]:
+        wall = dem_data.load_case(c["case"])["meta"]["parameters"]["wall"]
+        if wall in picked or dem_data.scene_of(c["case"]) != c["case"]:
+            continue
+        for pt in c["points"]:
+            if pt["grid"] == "mapping" and pt["model_class"] == "flowing" and pt["worst_factor"] is not None:
+                picked[wall] = (c["case"], pt)
+                break
+    return picked
+
+
+def test_one_state_per_wall_class_resolves_to_the_mapping_study():
+    """For each wall class, one flowing state of mappings.json found again by a fresh census, its numbers
+    measured again."""
+    import warnings
+    from bvp_chute.reproduce.states import record
+    from bvp_chute.solve.census import census
+
+    cmp = _load("compare")
+    picked = _dem_class_cases()
+    assert {"lattice", "random"} <= set(picked), sorted(picked)
+    for wall, (case, pt) in picked.items():
+        meta = dem_data.load_case(case)["meta"]
+        sc = cmp.model_scene(meta, alpha_deg=pt["alpha_deg"], reading=pt["reading"]).with_(
+            s_hat=pt["s_hat"], d_hat=pt["d_hat"])
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            c = census(sc, holdup=sc.holdup)
+        st = c.states[pt["state"] - 1]
+        assert st.verdict == pt["model_class"], (wall, case)
+        got = cmp.state_numbers(record(st.solution))
+        for q in ("slip", "surface_velocity", "mean_velocity", "bulk_nu", "H"):
+            assert got[q] == pytest.approx(pt["numbers"][q], rel=RESOLVE_RTOL), (wall, case, q)
+
+
+def test_against_dem_section_is_generated_from_comparison_json(doc):
+    """REPORT.md's "Against DEM" and the DEM README's comparison section are the text of comparison.json."""
+    from bvp_chute.reproduce.report import wrap_markdown
+
+    cmp = _load("compare")
+    report = (ROOT / "validation" / "REPORT.md").read_text()
+    body = "\n".join(wrap_markdown(cmp.report_section(doc).split("\n")))
+    assert "\n" + body.rstrip("\n") + "\n" in "\n" + report + "\n" or report.rstrip("\n").endswith(body.rstrip("\n"))
+    readme = (DEM / "README.md").read_text()
+    assert cmp.readme_section(doc).rstrip("\n") in readme
+    # and the statements it makes hold in the rows: every run is in its runs table, with its verdict
+    for case, c in doc["cases"].items():
+        assert f"| {case} | {c['scene']} | {c['variant']['start']} |" in body
+    assert "matched exactly" not in body
 
 
 def test_figures_exist():
     assert (FIGURES / "compare_alpha_range.png").is_file()
     for name in dem_data.ALL_CASES:
-        if "_kn" not in name:
+        v = dem_data.variant_of(name)
+        if v["kn"] == 1.0 and v["dt"] == 1.0:
             assert (FIGURES / f"compare_{name}.png").is_file(), name
 
 
 def test_no_machine_paths_in_committed_files():
-    for p in (DATA / "comparison.json", DATA / "comparison.csv", DEM / "compare.py"):
+    for p in (DATA / "comparison.json", DATA / "comparison.csv", DATA / "mappings.json", DATA / "mappings.csv",
+              DEM / "compare.py", DEM / "mappings.py"):
         text = p.read_text()
         assert "/work/" not in text and "/tmp/" not in text and "/home/" not in text, p.name
 
@@ -186,3 +335,21 @@ def test_one_state_resolves_to_its_row(doc):
     for q in ("slip", "surface_velocity", "mean_velocity", "bulk_nu", "mean_nu", "H", "flow_rate"):
         assert got[q] == pytest.approx(row[f"model_{q}"], rel=RESOLVE_RTOL), q
     assert got["u_top"] == pytest.approx(row["model_u_top"], rel=RESOLVE_RTOL)
+
+
+def test_transients_are_read_off_the_model_and_dem_series(doc):
+    tr = json.loads((DATA / "transient.json").read_text())["dem"]
+    assert {r["model_case"] for r in doc["transients"]} == set(tr)
+    for r in doc["transients"]:
+        s = tr[r["model_case"]]["main"]["series"]
+        assert r["dem"], "each model transient has DEM runs of its scene beside it"
+        for k, t in enumerate(r["times"]):
+            if r["model"][k] is not None:
+                assert r["model"][k] == pytest.approx(np.interp(t, s["t"], s["mean_velocity"]), rel=1e-12)
+            for name, d in r["dem"].items():
+                meta = dem_data.load_case(name)["meta"]
+                assert meta["parameters"]["wall"] in ("rods", "lattice")
+                assert d["holdup"] == pytest.approx(tr[r["model_case"]]["main"]["holdup"], rel=1e-2)
+                if d["u"][k] is not None:
+                    assert d["u"][k] == pytest.approx(np.interp(t, meta["timeseries"]["t"], meta["timeseries"]["u"]),
+                                                      rel=1e-12)

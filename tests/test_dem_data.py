@@ -177,7 +177,85 @@ def test_stiffness_check():
 def test_restitution_check():
     res = json.loads((DATA / "restitution.json").read_text())
     kinds = {r["kind"] for r in res["collisions"]}
-    assert {"flow-flow", "flow-rod", "flow-flat", "flow-frozen-sphere"} <= kinds
+    assert {"flow-flow", "flow-rod", "flow-flat", "flow-frozen-sphere", "flow-lattice-sphere"} <= kinds
     for r in res["collisions"]:
         assert r["measured_e_mean"] == pytest.approx(r["asked_e"], abs=0.01), r["kind"]
         assert r["steps_per_contact"] > 20
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, DEM / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    import sys
+    sys.path.insert(0, str(DEM))
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.path.remove(str(DEM))
+    return mod
+
+
+STARTS = sorted((DATA / "starts").glob("*.json"))
+
+
+@pytest.mark.parametrize("path", STARTS, ids=[p.stem for p in STARTS])
+def test_a_start_from_a_model_state_places_spheres_that_do_not_overlap(path):
+    """run_case.initial_from_model (numpy only): the spheres of a start from a model state do not overlap
+    (periodic in x and y), sit above the wall tops, carry the DEM's exact count, and their layers follow
+    the model's cumulative holdup wherever the model is denser than the closest stacking allows not."""
+    rc = _load("run_case")
+    cases = _load("cases")
+    start = json.loads(path.read_text())
+    c = cases.make_case(start["case"], start=start["label"])
+    ref = rc.wall_reference(c)
+    pos, vel, info = rc.initial_from_model(c, ref["eta0"], start, np.random.default_rng(1996))
+    assert pos.shape == (c["n_flow"], 3) and vel.shape == (c["n_flow"], 3)
+    d = pos[:, None, :] - pos[None, :, :]
+    d[..., 0] -= c["lx"] * np.round(d[..., 0] / c["lx"])
+    d[..., 1] -= c["ly"] * np.round(d[..., 1] / c["ly"])
+    r = np.sqrt((d ** 2).sum(-1))
+    np.fill_diagonal(r, np.inf)
+    assert r.min() >= 1.0 - 1e-9, r.min()
+    assert (pos[:, 2] - ref["eta0"]).min() >= 0.5
+    # the holdup below each layer's height against the model's cumulative holdup there
+    eta, nu = np.asarray(start["eta"]), np.asarray(start["nu"])
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (nu[1:] + nu[:-1]) * np.diff(eta))])
+    cum *= c["holdup"] / cum[-1]
+    z = np.sort(np.unique(np.round(pos[:, 2], 9)))
+    v_sphere = math.pi / 6 / (c["lx"] * c["ly"])
+    for k, zk in enumerate(z[:-1]):
+        below = np.sum(pos[:, 2] < zk - 1e-9) + 0.5 * np.sum(np.abs(pos[:, 2] - zk) < 1e-9)
+        m_dem = below * v_sphere
+        m_model = float(np.interp(zk - ref["eta0"], eta, cum))
+        # a layer sits at the model's height of its middle unless the packing rule lifted it
+        if z[k] - (z[k - 1] if k else ref["eta0"] + 0.5) > info["layer_spacing_min"] + 1e-6:
+            assert m_dem == pytest.approx(m_model, abs=0.5 * info["layer_holdup"] + 1e-9)
+    # the mean down-slope velocity is the model's u at the spheres' heights
+    h = pos[:, 2] - ref["eta0"]
+    assert vel[:, 0].mean() == pytest.approx(np.interp(h, eta, start["u"]).mean(), abs=1e-9)
+    assert abs(vel[:, 1].mean()) < 1e-9 and abs(vel[:, 2].mean()) < 1e-9
+
+
+def test_runs_from_a_model_state_record_the_state_they_started_from():
+    for name in dem_data.ALL_CASES:
+        meta = dem_data.load_case(name)["meta"]
+        v = dem_data.variant_of(name)
+        if v["start"] == "rest":
+            continue
+        st = meta["initial_state"]
+        start = json.loads((DATA / "starts" / f"{dem_data.scene_of(name)}_{v['start']}.json").read_text())
+        assert st["model_label"] == start["label"] == v["start"] == meta["variant"]["start"]
+        assert st["model_holdup"] == pytest.approx(meta["holdup"], rel=1e-12)
+
+
+def test_trapped_spheres_where_recorded():
+    for name in dem_data.ALL_CASES:
+        meta = dem_data.load_case(name)["meta"]
+        if "spheres_below_eta0" in meta:
+            n = meta["spheres_below_eta0"]
+            assert 0 <= n <= meta["n_flow"]
+            # a sphere centred below the wall tops holds at most its whole volume below them, at least half
+            v = math.pi / 6 / (meta["box"]["lx"] * meta["box"]["ly"])
+            if meta["parameters"]["wall"] == "lattice":
+                assert n > 0
+                assert 0.5 * n * v * 0.9 <= meta["holdup_below_eta0"] <= n * v * 1.1 + 1e-9

@@ -105,7 +105,9 @@ def test_colored_differences_agree_with_column_differences_at_another_step(fig10
 def test_fixed_point_is_the_census_state_to_the_scheme_order():
     sc = BUILTIN["fig9"]
     st = census(sc).states[0]
-    r = {n: ss.fixed_point(sc, st, ss.SchemeStabilityOptions(n=n)) for n in (150, 300)}
+    # Newton asked for 1e-12 on x - Phi(x): what the 1e-12 claim on the scheme's own residual needs (at the
+    # default 1e-10 it may stop after two steps with that residual near 3e-11)
+    r = {n: ss.fixed_point(sc, st, ss.SchemeStabilityOptions(n=n, newton_tol=1e-12)) for n in (150, 300)}
     for x in r.values():
         assert x.status == "converged" and x.converged
         assert x.residual < x.options.newton_tol and x.scheme_residual < 1e-12

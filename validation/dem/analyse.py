@@ -38,6 +38,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cases import holdup  # noqa: E402
 from steady import final_verdict  # noqa: E402
+from dem_data import drift_per_100tau  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 COARSE = 0.25          # d, width of the committed bins
@@ -229,6 +230,18 @@ def analyse(raw: Path, data_dir: Path, fig_dir: Path | None) -> dict:
         mean_nu = m_count / H2
     win = (t >= w0) & (t <= w1)
     below0 = float(np.sum(prof["nu"][prof["eta"] < 0]) * COARSE)
+    # spheres whose centres lie below the wall tops (trapped in grooves or holes), mean per sample
+    n_below0 = float(np.sum(nfine[etaf < 0.0]))
+    # H(1e-2) of every raw block (5 time units): the height's time series
+    H_blocks = []
+    for i in range(len(t_blk)):
+        bp = block_profiles(blocks[i], coord, eta0, area, bin_w)
+        H_blocks.append(crossing(bp["eta"], bp["nu"], 1e-2))
+    ts_doc = _downsample(t, u_t, ke_t, 5.0)
+    ts_doc["H_t"] = [round(float(x - raw_block / 2), 3) for x in t_blk]
+    ts_doc["H"] = [None if h is None else round(float(h), 4) for h in H_blocks]
+    variant = dict(start=c.get("start", "rest"), kn_factor=c["kn_factor"], dt_factor=c.get("dt_factor", 1.0),
+                   seed=c["seed"], box_factor=c.get("box_factor", 1))
     meta = dict(
         name=name, status=status, verdict=verdict,
         parameters=dict(alpha_deg=c["alpha_deg"], r=c["r"], r_w=c["r_w"], mu=c["mu"],
@@ -251,6 +264,8 @@ def analyse(raw: Path, data_dir: Path, fig_dir: Path | None) -> dict:
         holdup=m_count, holdup_target=c["holdup_target"],
         holdup_from_profile=m_prof, holdup_below_eta0=below0,
         centres_counted_fraction=counted / c["n_flow"],
+        spheres_below_eta0=n_below0, variant=variant, initial_state=run["geometry"].get("start"),
+        first_steady_t=run.get("first_steady_t"), continue_for=run.get("continue_for"),
         profile_window=[w0, w1], n_blocks=int(nb), block_length=BLOCK,
         steady_window=run["steady_window"], steady_test=run["evidence"] if verdict == "steady"
         else None, verdict_evidence=run["evidence"],
@@ -273,11 +288,12 @@ def analyse(raw: Path, data_dir: Path, fig_dir: Path | None) -> dict:
             mean_velocity="time mean over the profile window of the centre-of-mass "
                           "down-slope velocity of the flow spheres",
             H="highest eta above the nu maximum where the binned nu falls to the level"),
-        timeseries=_downsample(t, u_t, ke_t, 5.0),
+        timeseries=ts_doc,
         wall_clock_s=run["wall_clock_s"], mpi_ranks=run["mpi_ranks"],
         lammps_version=run["lammps_version_string"], command=run["command"],
         analysis_command=f"python validation/dem/analyse.py RAWDIR/{name}",
         columns=COLUMNS, bin_width=COARSE)
+    meta["drift_per_100tau"] = drift_per_100tau(meta)
     (data_dir / f"{name}.json").write_text(json.dumps(meta, indent=1) + "\n")
     if fig_dir is not None:
         plot_case(meta, prof, fig_dir / f"{name}.png")
@@ -294,6 +310,11 @@ def _wall_text(c: dict) -> str:
     if c["wall"] == "rods":
         return (f"cylinders of diameter sigma = {1 / c['d_hat']:g} d along y (cross-stream), "
                 f"axes at z = 0, pitch sigma (1 + {c['s_hat']}) in x")
+    if c["wall"] == "lattice":
+        sigma = 1 / c["d_hat"]
+        return (f"square lattice of frozen spheres of diameter sigma = {sigma:g} d, centres at z = 0, pitch "
+                f"sigma (1 + {c['s_hat']}) = {sigma * (1 + c['s_hat']):.4g} d in x and y, on a flat plane at "
+                "their centre height z = 0 (fix wall/gran zplane 0)")
     if c["wall"] == "flat":
         return "flat frictional plane z = 0 (fix wall/gran zplane)"
     return ("one layer of frozen spheres of diameter d, centres at z = 0, random sequential "
@@ -332,7 +353,7 @@ def plot_case(meta: dict, prof: dict, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 4, figsize=(15, 4.8))
+    fig, ax = plt.subplots(1, 5, figsize=(18.5, 4.8))
     eta = prof["eta"]
     ok = prof["n_centres"] >= PLOT_MIN_CENTRES
     for a, key, lab in [(ax[0], "u", "u / (g d)$^{1/2}$"), (ax[1], "nu", r"$\nu$"),
@@ -369,13 +390,27 @@ def plot_case(meta: dict, prof: dict, path: Path) -> None:
     h2, l2 = b.get_legend_handles_labels()
     a.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower right")
     a.grid(alpha=0.3)
+    c = ax[4]                                   # the height against time (5-time-unit blocks)
+    if "H" in ts:
+        hh = np.array([np.nan if h is None else h for h in ts["H"]], float)
+        c.plot(ts["H_t"], hh, color="tab:purple", lw=1.0, label=r"H($\nu$ = 1e-2), 5-unit blocks")
+        c.axvspan(w0, w1, color="tab:green" if meta["status"] == "steady" else "tab:red", alpha=0.15,
+                  label="profile window")
+        c.set_ylim(bottom=0)
+        c.legend(fontsize=7, loc="lower right")
+    else:
+        c.text(0.5, 0.5, "no H(t): this run's analysis\npredates the height series", ha="center",
+               va="center", transform=c.transAxes, fontsize=9)
+    c.set_xlabel(r"t / (d/g)$^{1/2}$")
+    c.set_ylabel("H / d")
+    c.grid(alpha=0.3)
     p = meta["parameters"]
     ax[2].set_title(f"u, w drawn where a bin holds >= {PLOT_MIN_CENTRES} centres",
                     fontsize=8)
     fig.suptitle(f"{meta['name']}: {meta['verdict']}; alpha = {p['alpha_deg']:g} deg, "
                  f"r = {p['r']:g}, r_w = {p['r_w']:g}, mu = {p['mu']:g}, holdup "
-                 f"{meta['holdup']:.3f}, N = {meta['n_flow']} (dashed: eta = 0, dotted: "
-                 r"H($\nu$=1e-2))", fontsize=10)
+                 f"{meta['holdup']:.3f}, N = {meta['n_flow']}, start {meta.get('variant', {}).get('start', 'rest')} "
+                 r"(dashed: eta = 0, dotted: H($\nu$=1e-2))", fontsize=10)
     fig.tight_layout()
     save_small_png(fig, path)
     plt.close(fig)

@@ -32,6 +32,19 @@ BASE_CASES: dict[str, dict] = {
         wall="rods", alpha_deg=20.7, r=0.8, r_w=0.95, mu=0.0, mu_w=0.0,
         d_hat=0.5, s_hat=0.414, holdup_target=6.216, n_flow=1500,
         n_rods=4, lx=4 * _PITCH_FIG9, t_max=800.0, window=100.0),
+    # figures 9-10's scene on figure 1's wall in three dimensions: a square lattice of frozen spheres of
+    # diameter sigma = 2 d, pitch sigma (1 + s_hat) in x and y, on a flat plane at their centre height
+    # (so a flow sphere that falls into a hole between four wall spheres rests on the plane, its top
+    # level with the wall tops: nothing sinks below the gap level). 4 x 4 wall spheres; the box is
+    # 4 pitches square, so the holdup is the nearest the particle count gives.
+    "fig9_lattice_m2.461": dict(
+        wall="lattice", alpha_deg=20.7, r=0.8, r_w=0.95, mu=0.0, mu_w=0.0,
+        d_hat=0.5, s_hat=0.414, holdup_target=2.461, n_flow=None, n_cells=4,
+        lx=4 * _PITCH_FIG9, ly=4 * _PITCH_FIG9, t_max=800.0, window=100.0),
+    "fig10_lattice_m6.216": dict(
+        wall="lattice", alpha_deg=20.7, r=0.8, r_w=0.95, mu=0.0, mu_w=0.0,
+        d_hat=0.5, s_hat=0.414, holdup_target=6.216, n_flow=None, n_cells=4,
+        lx=4 * _PITCH_FIG9, ly=4 * _PITCH_FIG9, t_max=800.0, window=100.0),
     # Walton (1992), figure 6: flat frictional wall
     "walton_fig6": dict(
         wall="flat", alpha_deg=17.0, r=0.85, r_w=0.85, mu=0.4, mu_w=0.4,
@@ -59,7 +72,8 @@ def _fmt(x: float) -> str:
 
 
 def make_case(base: str, alpha_deg: float | None = None, kn_factor: float = 1.0,
-              seed: int = 1996, u0: float = 0.0) -> dict:
+              seed: int = 1996, u0: float = 0.0, dt_factor: float = 1.0, box_factor: int = 1,
+              start: str | None = None) -> dict:
     """Return the full parameter set of one run.
 
     Parameters
@@ -76,6 +90,14 @@ def make_case(base: str, alpha_deg: float | None = None, kn_factor: float = 1.0,
     u0 : float
         Initial mean down-slope velocity of the flow spheres, (g d)^1/2 (a start from a
         moving state, to probe hysteresis); 0 starts from a loose agitated packing at rest.
+    dt_factor : float
+        Multiplies the time step at fixed stiffness (the time-step check).
+    box_factor : int
+        Multiplies the box length in x and the particle count (the same holdup on a box twice
+        as long: the box-size check).
+    start : str, optional
+        Label of a model state the run starts from (its nu and velocity profiles, see
+        ``run_case.py --start``); None starts from rest.
 
     Returns
     -------
@@ -98,19 +120,40 @@ def make_case(base: str, alpha_deg: float | None = None, kn_factor: float = 1.0,
         raise ValueError(f"case {base!r} needs --alpha")
     if kn_factor != 1.0:
         name += f"_kn{_fmt(kn_factor)}"
+    if dt_factor != 1.0:
+        name += f"_dt{_fmt(dt_factor)}"
     if u0:
         name += f"_u{_fmt(u0)}"
+    if seed != 1996:
+        name += f"_seed{seed}"
+    if box_factor != 1:
+        name += f"_box{box_factor}"
+    if start:
+        name += f"_from_{start}"
     c["name"] = name
     c["u0"] = float(u0)
+    c["start"] = start or "rest"
     c["kn_factor"] = kn_factor
+    c["dt_factor"] = dt_factor
+    c["box_factor"] = int(box_factor)
     c["kn"] = KN_REF * kn_factor
     c["kt"] = 2.0 / 7.0 * c["kn"]
-    c["dt"] = DT_REF / math.sqrt(kn_factor)
+    c["dt"] = DT_REF / math.sqrt(kn_factor) * dt_factor
     c["seed"] = seed
-    # box: Lx given (rods) or square; Ly chosen so the holdup is the target
-    area = c["n_flow"] * V_SPHERE / c["holdup_target"]
-    if c["lx"] is None:
-        c["lx"] = math.sqrt(area)
-    c["ly"] = area / c["lx"]
+    if c.get("ly") is not None:
+        # a lattice wall fixes both box lengths (whole pitches): the particle count is the nearest to
+        # the target holdup
+        c["lx"] *= box_factor
+        c["n_flow"] = int(round(c["holdup_target"] * c["lx"] * c["ly"] / V_SPHERE))
+    else:
+        # box: Lx given (rods) or square; Ly chosen so the holdup is the target
+        area = c["n_flow"] * V_SPHERE / c["holdup_target"]
+        if c["lx"] is None:
+            c["lx"] = math.sqrt(area)
+        c["ly"] = area / c["lx"]
+        c["lx"] *= box_factor
+        c["n_flow"] *= box_factor
+        if c["wall"] == "rods":
+            c["n_rods"] *= box_factor
     c["holdup"] = holdup(c["n_flow"], c["lx"], c["ly"])
     return c

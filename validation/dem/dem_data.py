@@ -10,8 +10,10 @@ evidence, steady window, key numbers, LAMMPS version, command). See README.md.
 """
 from __future__ import annotations
 
+import math
 import csv
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,8 @@ DATA = Path(__file__).resolve().parent / "data"
 COLUMNS = ["eta", "nu", "nu_se", "u", "u_se", "T", "T_se", "k", "k_se", "w", "w_se",
            "n_centres", "n_centres_se"]
 
-#: the committed cases (one CSV + one JSON each)
+#: the committed cases (one CSV + one JSON each) that are not sweeps: figures 9-10's scene on rods and
+#: on figure 1's sphere lattice, Walton's flat wall (the lattice runs are listed when present)
 CASES = [
     "fig9_scene_m2.461",
     "fig10_scene_m6.216",
@@ -32,27 +35,64 @@ CASES = [
 #: the bumpy-base inclination sweeps (case names bumpy_mu{mu}_a{alpha})
 SWEEPS: dict[str, list[str]] = {}
 
+#: the runs that repeat a scene with one thing changed: stiffness (_kn), time step (_dt), seed (_seed),
+#: box (_box), or the start (_from_<model state>); their scene is :func:`scene_of`
+VARIANTS: list[str] = []
+
+#: the data files that are not runs (the comparison's own tables)
+NOT_CASES = ("comparison", "mappings")
+_SWEEP = re.compile(r"^(bumpy_mu[0-9.]+)_a([0-9.]+)$")
+_VARIANT = re.compile(r"_(kn[0-9.]+|dt[0-9.]+|seed[0-9]+|box[0-9]+|from_[a-z_]+)")
+
+
+def scene_of(name: str) -> str:
+    """The scene a run belongs to: its name without the variant suffixes (stiffness, time step, seed,
+    box, start); runs of one scene are replicas of one physical case, not independent scenes."""
+    return _VARIANT.split(name)[0] if _VARIANT.search(name) else name
+
+
+def variant_of(name: str) -> dict:
+    """What a run changes against its scene's reference run: {"kn": factor, "dt": factor, "seed": n,
+    "box": factor, "start": label}, with the defaults for what it leaves alone."""
+    out = {"kn": 1.0, "dt": 1.0, "seed": 1996, "box": 1, "start": "rest"}
+    for m in _VARIANT.finditer(name):
+        tag = m.group(1)
+        if tag.startswith("kn"):
+            out["kn"] = float(tag[2:])
+        elif tag.startswith("dt"):
+            out["dt"] = float(tag[2:])
+        elif tag.startswith("seed"):
+            out["seed"] = int(tag[4:])
+        elif tag.startswith("box"):
+            out["box"] = int(tag[3:])
+        else:
+            out["start"] = tag[len("from_"):]
+    return out
+
 
 def _discover() -> None:
-    """Fill the sweep lists from the files present (names are ``bumpy_mu*_a*``)."""
+    """Fill the case lists from the files present."""
     if not DATA.is_dir():
         return
-    for p in sorted(DATA.glob("bumpy_mu*_a*.json")):
+    for p in sorted(DATA.glob("*.json")):
         name = p.stem
-        if "_kn" in name:
-            continue
-        family = name.rsplit("_a", 1)[0]
-        SWEEPS.setdefault(family, []).append(name)
+        if name in NOT_CASES or not (DATA / f"{name}.csv").exists():
+            continue                             # restitution.json, sweeps.json, comparison.json, ...
+        m = _SWEEP.match(name)
+        if m:
+            SWEEPS.setdefault(m.group(1), []).append(name)
+        elif scene_of(name) != name:
+            VARIANTS.append(name)
+        elif name not in CASES:
+            CASES.append(name)
     for fam in SWEEPS:
-        SWEEPS[fam].sort(key=lambda n: float(n.rsplit("_a", 1)[1]))
+        SWEEPS[fam].sort(key=lambda n: float(_SWEEP.match(n).group(2)))
 
 
 _discover()
 
-#: every committed case: the named cases, the sweeps, then the stiffness variants
-ALL_CASES: list[str] = list(CASES) + [n for fam in SWEEPS.values() for n in fam]
-if DATA.is_dir():
-    ALL_CASES += sorted(p.stem for p in DATA.glob("*_kn*.json"))
+#: every committed case: the named cases, the sweeps, then the variants
+ALL_CASES: list[str] = list(CASES) + [n for fam in SWEEPS.values() for n in fam] + VARIANTS
 
 
 def load_case(name: str) -> dict:
@@ -79,4 +119,36 @@ def load_case(name: str) -> dict:
     arr = np.array(body, dtype=float).reshape(-1, len(COLUMNS))
     out = {col: arr[:, i] for i, col in enumerate(COLUMNS)}
     out["meta"] = meta
+    return out
+
+
+def drift_per_100tau(meta: dict) -> dict:
+    """How much a run still drifts over its profile window, per 100 time units.
+
+    A straight line is fitted to the 5-time-unit means of the time series (``meta["timeseries"]``)
+    inside ``meta["profile_window"]``; its slope times 100 is the drift per 100 time units, given
+    for the mean velocity (absolute, and relative to its window mean), the kinetic energy per sphere
+    (relative) and, where the series has it, H(1e-2) (relative). ``window`` is the window's length:
+    a drift measured over a short window is a weak statement.
+    """
+    ts = meta["timeseries"]
+    w0, w1 = meta["profile_window"]
+    out = {"window": float(w1 - w0)}
+
+    def slope(t, y):
+        t, y = np.asarray(t, float), np.asarray(y, float)
+        m = (t >= w0 - 1e-9) & (t <= w1 + 1e-9) & np.isfinite(y)
+        if m.sum() < 3:
+            return math.nan, math.nan
+        a = np.polyfit(t[m], y[m], 1)[0]
+        return float(100.0 * a), float(np.mean(y[m]))
+
+    du, mu = slope(ts["t"], ts["u"])
+    dk, mk = slope(ts["t"], ts["ke"])
+    out["u"] = du
+    out["u_rel"] = du / abs(mu) if mu else math.nan
+    out["ke_rel"] = dk / abs(mk) if mk else math.nan
+    if "H" in ts:
+        dh, mh = slope(ts["H_t"], [math.nan if h is None else h for h in ts["H"]])
+        out["H_rel"] = dh / abs(mh) if mh else math.nan
     return out

@@ -7,7 +7,7 @@ Usage::
 Two-body collisions without gravity, at the reference stiffness and time step of
 ``cases.py``: flow sphere on flow sphere (each at 0.5 (g d)^1/2 towards the other), and a
 flow sphere moving at 1 (g d)^1/2 straight onto (a) a frozen base sphere (``fix freeze``,
-pair ``granular``), (b) the top of a rod (``fix wall/gran/region``, cylinder of diameter
+pair ``granular``), (a') a frozen wall sphere of diameter 2 d (the lattice wall), (b) the top of a rod (``fix wall/gran/region``, cylinder of diameter
 2 d), (c) a flat plane (``fix wall/gran``). The restitution coefficient is the ratio of
 the normal relative speeds after and before; the contact time is the time with overlap.
 
@@ -58,12 +58,17 @@ def collide(lammps, kind: str, e: float, kn: float = KN_REF, dt: float = DT_REF,
                  f"velocity top set 0 0 {-v0 / 2} units box",
                  f"velocity bot set 0 0 {v0 / 2} units box"]
     else:
-        top = {"flow-frozen-sphere": 1.0, "flow-rod": 1.5, "flow-flat": 0.5}[kind] + gap
+        top = {"flow-frozen-sphere": 1.0, "flow-lattice-sphere": 1.5, "flow-rod": 1.5,
+               "flow-flat": 0.5}[kind] + gap
         cmds += [f"create_atoms 1 single 0 0 {top} units box", "set type 1 diameter 1.0",
                  f"set type 1 density {rho}", "group mov type 1",
                  f"velocity mov set 0 0 {-v0} units box"]
         if kind == "flow-frozen-sphere":
             cmds += ["create_atoms 2 single 0 0 0 units box", "set type 2 diameter 1.0",
+                     f"set type 2 density {rho}", "group base type 2",
+                     "fix frz base freeze"]
+        elif kind == "flow-lattice-sphere":        # the sigma = 2 d wall spheres of the lattice wall
+            cmds += ["create_atoms 2 single 0 0 0 units box", "set type 2 diameter 2.0",
                      f"set type 2 density {rho}", "group base type 2",
                      "fix frz base freeze"]
         elif kind == "flow-rod":
@@ -110,8 +115,8 @@ def main(argv=None) -> int:
     lammps = import_lammps()
     rows = []
     for kind, e in [("flow-flow", 0.8), ("flow-flow", 0.85), ("flow-flow", 0.9),
-                    ("flow-rod", 0.95), ("flow-flat", 0.85),
-                    ("flow-frozen-sphere", 0.9)]:
+                    ("flow-rod", 0.95), ("flow-flat", 0.85), ("flow-flat", 0.95),
+                    ("flow-frozen-sphere", 0.9), ("flow-lattice-sphere", 0.95)]:
         m_eff = 0.5 if kind == "flow-flow" else 1.0
         runs = [collide(lammps, kind, e, v0=v0, phase=ph)
                 for v0 in (0.3, 1.0, 3.0) for ph in np.arange(8) / 8]

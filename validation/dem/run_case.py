@@ -2,8 +2,10 @@
 
 Usage::
 
-    python validation/dem/run_case.py CASE [--alpha DEG] [--kn-factor F] [--t-max T]
-                                      [--accel-after T] [--seed S] [--u0 U] --out DIR
+    python validation/dem/run_case.py CASE [--alpha DEG] [--kn-factor F] [--dt-factor F]
+                                      [--box-factor N] [--t-max T] [--accel-after T]
+                                      [--continue-for T] [--seed S] [--u0 U]
+                                      [--start STATE.json] --out DIR
 
 ``CASE`` is a key of ``cases.BASE_CASES``. The run writes into ``DIR``: the input deck
 ``in.lammps``, the data file ``init.data``, the LAMMPS log, the time series ``ts.dat``
@@ -26,6 +28,21 @@ open): gravity g = 1 along (sin alpha, 0, -cos alpha).
 * ``random``: one layer of frozen spheres of diameter d, centres at z = 0, placed by
   random sequential adsorption to near saturation (so no flow sphere can pass); a safety
   plane at z = -0.5. eta = 0 at the tops of the base spheres, z = 0.5.
+* ``lattice``: figure 1's wall in three dimensions: a square lattice of frozen spheres of
+  diameter sigma = 2 d, centres at z = 0, pitch sigma (1 + s_hat) in x and y, on a flat
+  plane at their centre height z = 0 (``fix wall/gran zplane 0``), so a flow sphere that
+  falls into a hole between four wall spheres rests on the plane with its top at the wall
+  tops. eta = 0 at the wall tops, z = sigma/2.
+
+A run stops on its first verdict, except that a steady run goes on for ``--continue-for``
+time units (300 by default) past the first time the steady test passes; the profile window
+is then that whole continuation, and the drift over it is reported per 100 time units.
+
+``--start STATE.json`` starts from a model state instead of rest: a JSON with the model's
+``eta`` (measured from the DEM's eta = 0, the wall tops), ``nu``, ``u`` and ``w`` profiles
+and a ``label``. The flow spheres are placed in staggered square layers whose heights follow
+the model's cumulative holdup (so the layer density follows nu), each with the model's u at
+its height and a Maxwellian fluctuation of temperature 2 w^2 / 3.
 """
 from __future__ import annotations
 
@@ -40,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cases import BASE_CASES, make_case  # noqa: E402
+from cases import BASE_CASES, V_SPHERE as V_SPHERE_UNIT, make_case  # noqa: E402
 from steady import accelerating_test, final_verdict, steady_test, stopped_test  # noqa: E402
 
 #: time between samples of the time series and of the chunk profiles (d/g)^1/2
@@ -76,6 +93,9 @@ def wall_reference(c: dict) -> dict:
     """Heights of the wall in z: ``eta0`` is the z of eta = 0; ``zlo`` the box floor."""
     if c["wall"] == "rods":
         sigma = c["d_hat"] and 1.0 / c["d_hat"]
+        return dict(eta0=sigma / 2.0, wall_centre_z=0.0, zlo=-sigma / 2.0 - 0.5)
+    if c["wall"] == "lattice":
+        sigma = 1.0 / c["d_hat"]
         return dict(eta0=sigma / 2.0, wall_centre_z=0.0, zlo=-sigma / 2.0 - 0.5)
     if c["wall"] == "flat":
         return dict(eta0=0.0, wall_centre_z=None, zlo=-1.0)
@@ -114,11 +134,76 @@ def initial_flow(c: dict, z0: float, rng: np.random.Generator):
     return np.column_stack([x % c["lx"], y % c["ly"], z]), v
 
 
-def write_data(path: Path, c: dict, ref: dict, rng: np.random.Generator) -> dict:
+def lattice_base(c: dict) -> np.ndarray:
+    """Centres (x, y) of the square lattice of wall spheres: pitch sigma (1 + s_hat)."""
+    pitch = (1.0 / c["d_hat"]) * (1.0 + c["s_hat"])
+    nx, ny = int(round(c["lx"] / pitch)), int(round(c["ly"] / pitch))
+    ix, iy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    return np.column_stack([(ix.ravel() + 0.5) * pitch, (iy.ravel() + 0.5) * pitch])
+
+
+def initial_from_model(c: dict, eta0: float, start: dict, rng: np.random.Generator):
+    """Flow spheres placed after a model state: staggered square layers (in-plane spacing
+    a >= 1.02 d, alternate layers shifted by half a spacing in x and y, so two spheres of
+    neighbouring layers are at least d apart when the layers are sqrt(1 - a^2/2) apart)
+    whose heights follow the model's cumulative holdup from the wall, each sphere with the
+    model's u at its height and Maxwellian fluctuations of variance 2 w^2 / 3 per component."""
+    eta = np.asarray(start["eta"], float)
+    nu = np.asarray(start["nu"], float)
+    u = np.asarray(start["u"], float)
+    w = np.asarray(start["w"], float)
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (nu[1:] + nu[:-1]) * np.diff(eta))])
+    cum *= c["holdup"] / cum[-1]                     # the DEM's exact holdup
+    a = 1.02
+    nx, ny = int(c["lx"] // a), int(c["ly"] // a)
+    ax, ay = c["lx"] / nx, c["ly"] / ny
+    per_layer = nx * ny
+    dz_min = math.sqrt(max(1.0 - (ax * ax + ay * ay) / 4.0, 0.0)) + 0.02
+    n = c["n_flow"]
+    xs, zs = [], []
+    layer, z_prev, placed = 0, None, 0
+    m_layer = per_layer * V_SPHERE_UNIT / (c["lx"] * c["ly"])
+    while placed < n:
+        k = min(per_layer, n - placed)
+        m_mid = (placed + 0.5 * k) * V_SPHERE_UNIT / (c["lx"] * c["ly"])   # holdup below the layer's middle
+        z = float(np.interp(m_mid, cum, eta)) + eta0
+        z = max(z, eta0 + 0.5 + 0.02) if z_prev is None else max(z, z_prev + dz_min)
+        shift = 0.5 * (layer % 2)
+        idx = np.arange(per_layer)
+        keep = rng.permutation(per_layer)[:k] if k < per_layer else idx
+        ix, iy = idx[keep] % nx, idx[keep] // nx
+        xs.append(np.column_stack([((ix + 0.5 + shift) * ax) % c["lx"], ((iy + 0.5 + shift) * ay) % c["ly"],
+                                   np.full(k, z)]))
+        zs.append(np.full(k, z))
+        placed += k
+        layer += 1
+        z_prev = z
+    pos = np.vstack(xs)
+    h = pos[:, 2] - eta0
+    sd = np.sqrt(2.0 / 3.0) * np.interp(h, eta, w)
+    v = rng.standard_normal((n, 3)) * sd[:, None]
+    v -= v.mean(axis=0)                              # no net fluctuation momentum
+    v[:, 0] += np.interp(h, eta, u)
+    info = dict(layers=layer, layer_spacing_min=dz_min, layer_holdup=m_layer,
+                top_layer_eta=float(h.max()), model_label=start.get("label"),
+                model_holdup=float(start.get("holdup", float("nan"))))
+    return pos, v, info
+
+
+def write_data(path: Path, c: dict, ref: dict, rng: np.random.Generator, start: dict | None = None) -> dict:
     """Write the LAMMPS data file (type 1 flow spheres, type 2 frozen base spheres)."""
-    base = random_base(c["lx"], c["ly"], rng) if c["wall"] == "random" else np.empty((0, 2))
+    if c["wall"] == "random":
+        base, d_base = random_base(c["lx"], c["ly"], rng), 1.0
+    elif c["wall"] == "lattice":
+        base, d_base = lattice_base(c), 1.0 / c["d_hat"]
+    else:
+        base, d_base = np.empty((0, 2)), 1.0
     z0 = ref["eta0"] + 0.65
-    xf, vf = initial_flow(c, z0, rng)
+    start_info = None
+    if start is None:
+        xf, vf = initial_flow(c, z0, rng)
+    else:
+        xf, vf, start_info = initial_from_model(c, ref["eta0"], start, rng)
     zhi = float(xf[:, 2].max() + 2.0)
     rho = 6.0 / math.pi
     lines = ["DEM chute flow (bvp_chute validation/dem)", "",
@@ -127,14 +212,15 @@ def write_data(path: Path, c: dict, ref: dict, rng: np.random.Generator) -> dict
              f"{ref['zlo']:.6f} {zhi:.6f} zlo zhi", "", "Atoms # sphere", ""]
     # atom ids: the flow spheres 1..len(xf) (type 1), then the frozen base spheres (type 2, at rest)
     atoms = [f"1 1.0 {rho:.10f} {p[0]:.8f} {p[1]:.8f} {p[2]:.8f}" for p in xf]
-    atoms += [f"2 1.0 {rho:.10f} {p[0]:.8f} {p[1]:.8f} 0.0" for p in base]
+    atoms += [f"2 {d_base:.10g} {rho:.10f} {p[0]:.8f} {p[1]:.8f} 0.0" for p in base]
     vels = [f"{v[0]:.6f} {v[1]:.6f} {v[2]:.6f} 0 0 0" for v in vf] + ["0 0 0 0 0 0"] * len(base)
     lines += [f"{i} {a}" for i, a in enumerate(atoms, 1)]
     lines += ["", "Velocities", ""]
     lines += [f"{i} {v}" for i, v in enumerate(vels, 1)]
     path.write_text("\n".join(lines) + "\n")
-    area_frac = len(base) * math.pi / 4 / (c["lx"] * c["ly"])
-    return dict(n_base=int(len(base)), base_area_fraction=area_frac, zhi_initial=zhi)
+    area_frac = len(base) * math.pi * d_base ** 2 / 4 / (c["lx"] * c["ly"])
+    return dict(n_base=int(len(base)), base_diameter=d_base, base_area_fraction=area_frac,
+                zhi_initial=zhi, start=start_info)
 
 
 def contact_model(kn: float, kt: float, e: float, mu: float) -> str:
@@ -189,7 +275,7 @@ def write_deck(path: Path, c: dict, ref: dict) -> str:
                      "INF INF side out")
         d.append(f"region rods intersect {len(names)} {' '.join(names)}")
         d.append(f"fix wall flow wall/gran/region granular {wallm} region rods")
-    elif c["wall"] == "flat":
+    elif c["wall"] in ("flat", "lattice"):
         d.append(f"fix wall flow wall/gran granular {wallm} zplane 0.0 NULL")
     else:
         d.append(f"fix wall flow wall/gran granular {wallm} zplane -0.5 NULL")
@@ -233,6 +319,12 @@ def main(argv=None) -> int:
     p.add_argument("case", choices=sorted(BASE_CASES))
     p.add_argument("--alpha", type=float, default=None, help="inclination (deg)")
     p.add_argument("--kn-factor", type=float, default=1.0, help="stiffness / 1e5")
+    p.add_argument("--dt-factor", type=float, default=1.0, help="time step / the stiffness's own")
+    p.add_argument("--box-factor", type=int, default=1, help="box length in x and particle count, times N")
+    p.add_argument("--continue-for", type=float, default=300.0,
+                   help="time units a steady run goes on past the first steady pass (0: stop there)")
+    p.add_argument("--start", type=Path, default=None,
+                   help="JSON of a model state to start from (eta, nu, u, w, label); default: rest")
     p.add_argument("--t-max", type=float, default=None, help="override the case's t_max")
     p.add_argument("--seed", type=int, default=1996)
     p.add_argument("--accel-after", type=float, default=200.0,
@@ -243,14 +335,16 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
 
     lammps = import_lammps()
-    c = make_case(args.case, args.alpha, args.kn_factor, args.seed, args.u0)
+    start = json.loads(args.start.read_text()) if args.start else None
+    c = make_case(args.case, args.alpha, args.kn_factor, args.seed, args.u0, args.dt_factor,
+                  args.box_factor, start["label"] if start else None)
     if args.t_max is not None:
         c["t_max"] = args.t_max
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(c["seed"])
     ref = wall_reference(c)
-    geo = write_data(out / "init.data", c, ref, rng)
+    geo = write_data(out / "init.data", c, ref, rng, start)
     write_deck(out / "in.lammps", c, ref)
 
     cwd = os.getcwd()
@@ -262,7 +356,8 @@ def main(argv=None) -> int:
     nseg = steps(SEGMENT, c["dt"])
     verdict, evidence, t_now = "transient", {}, 0.0
     checks = []
-    while t_now < c["t_max"] - 1e-9:
+    first_steady = None                 # (time, evidence) of the first steady pass
+    while t_now < c["t_max"] - 1e-9 or (first_steady and t_now < first_steady[0] + args.continue_for - 1e-9):
         lmp.command(f"run {nseg} post no")
         t_now += nseg * c["dt"]
         ts = read_ts(Path("ts.dat"))
@@ -281,15 +376,25 @@ def main(argv=None) -> int:
         if st["stopped"] and t_now > 20:
             verdict, evidence = "stopped", st
             break
-        if sd["steady"]:
-            verdict, evidence = "steady", sd
-            break
+        if sd["steady"] and first_steady is None:
+            first_steady = (t_now, sd)
+        if first_steady is not None:
+            if t_now >= first_steady[0] + args.continue_for - 1e-9:
+                verdict, evidence = "steady", first_steady[1]
+                break
+            continue
         if ac["accelerating"]:
             verdict, evidence = "accelerating", ac
             break
     if verdict == "transient":
         ts = read_ts(Path("ts.dat"))
         verdict, evidence = final_verdict(ts[:, 1], ts[:, 2], ts[:, 4], t_now, c["window"])
+    if verdict == "steady" and first_steady is not None:
+        window = [first_steady[0], t_now] if t_now > first_steady[0] + 1e-9 else [t_now - c["window"], t_now]
+    elif verdict == "steady":
+        window = [t_now - c["window"], t_now]
+    else:
+        window = None
     lmp.close()
     os.chdir(cwd)
     run = dict(case=c, wall_reference=ref, geometry=geo, lammps_version=version,
@@ -298,7 +403,8 @@ def main(argv=None) -> int:
                command="python validation/dem/run_case.py " + " ".join(
                    a if a != str(args.out) else "DIR" for a in (argv or sys.argv[1:])),
                verdict=verdict, evidence=evidence, t_end=t_now,
-               steady_window=([t_now - c["window"], t_now] if verdict == "steady" else None),
+               steady_window=window, first_steady_t=first_steady[0] if first_steady else None,
+               continue_for=args.continue_for,
                wall_clock_s=time.time() - t_wall0, mpi_ranks=1, checks=checks,
                sampling=dict(ts_every=TS_EVERY, ts_out=TS_OUT, chunk_every=CHUNK_EVERY,
                              chunk_block=CHUNK_BLOCK, bin=BIN, segment=SEGMENT,

@@ -157,8 +157,8 @@ def stiffness(base: str) -> dict:
 
 def table() -> str:
     """A markdown table of every committed case (for README.md)."""
-    head = ("| case | N | Lx x Ly | holdup | verdict | t_end | window | bulk nu | mean nu | "
-            "mean u | slip | u(eta=0) | surface u | H(1e-2) | H(1e-3) | wall s |")
+    head = ("| case | start | N | Lx x Ly | holdup | verdict | t_end | window | drift u / 100 t | below wall tops | "
+            "bulk nu | mean nu | mean u | slip | u(eta=0) | surface u | H(1e-2) | H(1e-3) | wall s |")
     lines = [head, "|" + " --- |" * (head.count("|") - 1)]
 
     def f(x, fmt="{:.3f}"):
@@ -169,10 +169,13 @@ def table() -> str:
             continue
         m = dem_data.load_case(name)["meta"]
         win = m["steady_window"] or m["profile_window"]
+        drift = dem_data.drift_per_100tau(m)["u_rel"] if m["verdict"] != "stopped" else None
         lines.append(
-            f"| {name} | {m['n_flow']} | {m['box']['lx']:.3f} x {m['box']['ly']:.3f} | "
+            f"| {name} | {m.get('variant', {}).get('start', 'rest')} | {m['n_flow']} | "
+            f"{m['box']['lx']:.3f} x {m['box']['ly']:.3f} | "
             f"{m['holdup']:.4f} | {m['verdict']} | {m['t_end']:.0f} | "
-            f"{win[0]:.0f}-{win[1]:.0f} | {f(m['bulk_nu'])} | {f(m['mean_nu'])} | "
+            f"{win[0]:.0f}-{win[1]:.0f} | {f(None if drift is None else 100 * drift, '{:+.1f} %')} | "
+            f"{f(m.get('spheres_below_eta0'), '{:.1f}')} | {f(m['bulk_nu'])} | {f(m['mean_nu'])} | "
             f"{f(m['mean_velocity'], '{:.2f}')} | {f(m['slip_velocity'], '{:.2f}')} | "
             f"{f(m['u_at_eta0'], '{:.2f}')} | {f(m['surface_velocity'], '{:.2f}')} | "
             f"{f(m['H']['nu=0.01'], '{:.1f}')} | {f(m['H']['nu=0.001'], '{:.1f}')} | "
