@@ -266,7 +266,7 @@ def test_one_state_per_wall_class_resolves_to_the_mapping_study():
 
     cmp = _load("compare")
     picked = _dem_class_cases()
-    assert {"lattice", "random"} <= set(picked), sorted(picked)
+    assert {"lattice", "random", "rods"} <= set(picked), sorted(picked)
     for wall, (case, pt) in picked.items():
         meta = dem_data.load_case(case)["meta"]
         sc = cmp.model_scene(meta, alpha_deg=pt["alpha_deg"], reading=pt["reading"]).with_(
@@ -353,3 +353,24 @@ def test_transients_are_read_off_the_model_and_dem_series(doc):
                 if d["u"][k] is not None:
                     assert d["u"][k] == pytest.approx(np.interp(t, meta["timeseries"]["t"], meta["timeseries"]["u"]),
                                                       rel=1e-12)
+
+
+def test_walton_flat_wall_census_finds_again_what_the_mapping_study_holds():
+    """The wall class without a flowing state (Walton's flat wall): a fresh census at the paper's mapping
+    finds, under each reading, the classes mappings.json records."""
+    import warnings
+    from bvp_chute.solve.census import census
+
+    cmp = _load("compare")
+    mdoc = json.loads((DATA / "mappings.json").read_text())
+    case = next(c for c in mdoc["cases"] if c["case"] == "walton_fig6")
+    meta = dem_data.load_case("walton_fig6")["meta"]
+    for rd in ("derived", "printed", "printed_wall", "paper_fit"):
+        want = [pt["model_class"] for pt in case["points"] if pt["grid"] == "mapping" and pt["reading"] == rd
+                and pt["d_hat"] == 10.0 and pt["model_class"] != "none"]
+        sc = cmp.model_scene(meta, reading=rd)
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            got = [st.verdict for st in census(sc, holdup=sc.holdup).states]
+        assert got == want, rd
+        assert "flowing" not in got
