@@ -602,8 +602,7 @@ def replica_rows(doc) -> list[dict]:
     steady, the profile numbers."""
     out = []
     for scene, names in _scenes(doc).items():
-        ref = [n for n in names if doc["cases"][n]["variant"] == {"kn": 1.0, "dt": 1.0, "seed": 1996, "box": 1,
-                                                                   "start": "rest"}]
+        ref = [n for n in names if doc["cases"][n]["variant"] == dem_data.REFERENCE_VARIANT]
         if not ref:
             continue
         ref = ref[0]
@@ -766,7 +765,7 @@ def transient_rows(doc) -> list[dict]:
         target = float(v["main"]["holdup"])
         for name, c in doc["cases"].items():
             meta = dem_data.load_case(name)["meta"]
-            if (c["variant"] != {"kn": 1.0, "dt": 1.0, "seed": 1996, "box": 1, "start": "rest"}
+            if (c["variant"] != dem_data.REFERENCE_VARIANT
                     or meta["parameters"]["wall"] not in ("rods", "lattice")
                     or abs(meta["holdup"] - target) > 1e-2 * target):
                 continue
@@ -1262,21 +1261,10 @@ def main(outdir=HERE, readings=READINGS, cache_dir=None, progress=print, report=
     }
     doc["replicas"] = replica_rows(doc)
     doc["transients"] = transient_rows(doc)
-    doc = _clean(doc)
+    doc = dem_data.clean_json(doc)
     (outdir / "data" / "comparison.json").write_text(json.dumps(doc, indent=1, default=_jsonable) + "\n")
     write_text(doc, report, readme)
     return doc
-
-
-def _clean(v):
-    """NaN and infinity as None, tuples as lists: what JSON holds (the text is made from the same document)."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    return v
 
 
 def _jsonable(v):

@@ -51,10 +51,14 @@ def scene_of(name: str) -> str:
     return _VARIANT.split(name)[0] if _VARIANT.search(name) else name
 
 
+#: what a run leaves at the reference: the stiffness and time step of cases.py, seed 1996, one box, from rest
+REFERENCE_VARIANT = {"kn": 1.0, "dt": 1.0, "seed": 1996, "box": 1, "start": "rest"}
+
+
 def variant_of(name: str) -> dict:
     """What a run changes against its scene's reference run: {"kn": factor, "dt": factor, "seed": n,
     "box": factor, "start": label}, with the defaults for what it leaves alone."""
-    out = {"kn": 1.0, "dt": 1.0, "seed": 1996, "box": 1, "start": "rest"}
+    out = dict(REFERENCE_VARIANT)
     for m in _VARIANT.finditer(name):
         tag = m.group(1)
         if tag.startswith("kn"):
@@ -152,3 +156,15 @@ def drift_per_100tau(meta: dict) -> dict:
         dh, mh = slope(ts["H_t"], [math.nan if h is None else h for h in ts["H"]])
         out["H_rel"] = dh / abs(mh) if mh else math.nan
     return out
+
+
+def clean_json(v):
+    """NaN and infinity as None, tuples as lists: what a JSON document holds (so that a text made from the
+    document in memory is the text made from the file)."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: clean_json(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [clean_json(x) for x in v]
+    return v

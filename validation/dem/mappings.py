@@ -194,20 +194,10 @@ def rows(doc: dict) -> list[dict]:
     return out
 
 
-def _clean(v):
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _clean(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_clean(x) for x in v]
-    return v
-
-
 def write(doc: dict, outdir: Path) -> None:
     data = outdir / "data"
     data.mkdir(parents=True, exist_ok=True)
-    (data / "mappings.json").write_text(json.dumps(_clean(doc), indent=1))
+    (data / "mappings.json").write_text(json.dumps(dem_data.clean_json(doc), indent=1))
     with open(data / "mappings.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=COLUMNS)
         w.writeheader()
