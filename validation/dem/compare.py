@@ -694,6 +694,15 @@ def _model_side_lines(doc) -> list[str]:
                            ("slip", "surface_velocity", "mean_velocity", "bulk_nu", "H"))
         ang = "; ".join(f"`{rd}`: {_ranges(v.get('chosen', []))}" for rd, v in ms["angle_flowing"].items())
         out.append(f"| {case} | {c['dem_verdict']} at {c['alpha_deg']:g} | {fl} | {cc} | {nn} | {ang} |")
+    out += ["", "Which mappings give a flowing state at the DEM's angle (the label names s_hat; d_hat is the "
+            "geometric value unless given):", ""]
+    for case, c in doc["cases"].items():
+        by_rd: dict = {}
+        for rd, mp in c["mappings"]["flowing_at_dem_angle"]:
+            by_rd.setdefault(rd, []).append(mp)
+        if by_rd:
+            out.append(f"- {case}: " + "; ".join(f"`{rd}`: " + ", ".join(f"[{m}]" for m in mps)
+                                                for rd, mps in by_rd.items()))
     return out
 
 
