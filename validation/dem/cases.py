@@ -39,11 +39,11 @@ BASE_CASES: dict[str, dict] = {
     # 4 pitches square, so the holdup is the nearest the particle count gives.
     "fig9_lattice_m2.461": dict(
         wall="lattice", alpha_deg=20.7, r=0.8, r_w=0.95, mu=0.0, mu_w=0.0,
-        d_hat=0.5, s_hat=0.414, holdup_target=2.461, n_flow=None, n_cells=4,
+        d_hat=0.5, s_hat=0.414, holdup_target=2.461, n_flow=None,
         lx=4 * _PITCH_FIG9, ly=4 * _PITCH_FIG9, t_max=800.0, window=100.0),
     "fig10_lattice_m6.216": dict(
         wall="lattice", alpha_deg=20.7, r=0.8, r_w=0.95, mu=0.0, mu_w=0.0,
-        d_hat=0.5, s_hat=0.414, holdup_target=6.216, n_flow=None, n_cells=4,
+        d_hat=0.5, s_hat=0.414, holdup_target=6.216, n_flow=None,
         lx=4 * _PITCH_FIG9, ly=4 * _PITCH_FIG9, t_max=800.0, window=100.0),
     # Walton (1992), figure 6: flat frictional wall
     "walton_fig6": dict(
@@ -118,18 +118,12 @@ def make_case(base: str, alpha_deg: float | None = None, kn_factor: float = 1.0,
         c["alpha_deg"] = float(alpha_deg)
     if c["alpha_deg"] is None:
         raise ValueError(f"case {base!r} needs --alpha")
-    if kn_factor != 1.0:
-        name += f"_kn{_fmt(kn_factor)}"
-    if dt_factor != 1.0:
-        name += f"_dt{_fmt(dt_factor)}"
-    if u0:
-        name += f"_u{_fmt(u0)}"
-    if seed != 1996:
-        name += f"_seed{seed}"
-    if box_factor != 1:
-        name += f"_box{box_factor}"
-    if start:
-        name += f"_from_{start}"
+    # the suffixes dem_data.variant_of reads back, in this order
+    for changed, tag in ((kn_factor != 1.0, f"_kn{_fmt(kn_factor)}"), (dt_factor != 1.0, f"_dt{_fmt(dt_factor)}"),
+                         (bool(u0), f"_u{_fmt(u0)}"), (seed != 1996, f"_seed{seed}"),
+                         (box_factor != 1, f"_box{box_factor}"), (bool(start), f"_from_{start}")):
+        if changed:
+            name += tag
     c["name"] = name
     c["u0"] = float(u0)
     c["start"] = start or "rest"

@@ -1035,45 +1035,6 @@ def _drawn(name: str) -> bool:
     return v["kn"] == 1.0 and v["dt"] == 1.0
 
 
-def _mapping_summary(c: dict) -> dict:
-    """What the mapping study (mappings.py) says of one DEM case, for comparison.json."""
-    at = [pt for pt in c["points"] if pt["grid"] == "mapping"]
-    flowing = [pt for pt in at if pt["model_class"] == "flowing"]
-
-    def brief(pt):
-        if pt is None:
-            return None
-        return {"reading": pt["reading"], "mapping": pt["mapping"], "s_hat": pt["s_hat"], "d_hat": pt["d_hat"],
-                "alpha_deg": pt["alpha_deg"], "class": pt["model_class"],
-                "kind": _kind(pt["model_class"], pt["numbers"].get("max_nu")), "worst_factor": pt["worst_factor"],
-                "numbers": pt["numbers"]}
-
-    def closest(pts):
-        pts = [pt for pt in pts if pt["worst_factor"] is not None and math.isfinite(pt["worst_factor"])]
-        return brief(min(pts, key=lambda pt: pt["worst_factor"])) if pts else None
-
-    readings = sorted({pt["reading"] for pt in c["points"]})
-    angle = {}
-    for rd in readings:
-        angle[rd] = {}
-        for pt in c["points"]:
-            if pt["grid"] == "angle" and pt["reading"] == rd:
-                lst = angle[rd].setdefault(pt["mapping"], [])
-                if pt["model_class"] == "flowing" and pt["alpha_deg"] not in lst:
-                    lst.append(pt["alpha_deg"])
-        for k in angle[rd]:
-            angle[rd][k] = sorted(angle[rd][k])
-    return {"n_mappings": len({(pt["mapping"], pt["s_hat"], pt["d_hat"]) for pt in at}),
-            "n_censuses": len({(pt["reading"], pt["mapping"], pt["alpha_deg"], pt["grid"]) for pt in c["points"]}),
-            "flowing_at_dem_angle": sorted({(pt["reading"], pt["mapping"]) for pt in flowing}),
-            "near_packed_at_dem_angle": sorted({(pt["reading"], pt["mapping"]) for pt in at
-                                                if pt["model_class"] == "near_packed"}),
-            "closest": closest(flowing), "closest_per_reading": {rd: closest([pt for pt in flowing
-                                                                              if pt["reading"] == rd])
-                                                                 for rd in readings},
-            "angle_flowing": angle, "dem": c["dem"]}
-
-
 def like_for_like(name: str, meta: dict, case: dict) -> dict:
     """Whether a DEM case compares like for like with the model, and if not, why (computed, not stated):
 
@@ -1202,7 +1163,7 @@ def main(outdir=HERE, readings=READINGS, cache_dir=None, progress=print, report=
     import mappings as mapping_study           # beside this script; it uses this module's scene helpers
     mdoc = mapping_study.run(progress=None)
     mapping_study.write(mdoc, outdir)
-    msum = {c["case"]: _mapping_summary(c) for c in mdoc["cases"]}
+    msum = {c["case"]: mapping_study.summary(c) for c in mdoc["cases"]}
     for name in cases:
         cases[name]["mappings"] = msum[name]
         cases[name]["like_for_like"] = like_for_like(name, dem_data.load_case(name)["meta"], cases[name])

@@ -138,12 +138,12 @@ def study_case(name: str, memo: dict, readings=tuple(READINGS)) -> dict:
     points = []
 
     def add(alpha, label, s, d, rd, grid):
-        for i, st in enumerate(states_of(meta, alpha, s, d, rd, memo), start=1):
+        found = states_of(meta, alpha, s, d, rd, memo)
+        for i, st in enumerate(found, start=1):
             points.append(dict(grid=grid, alpha_deg=alpha, reading=rd, mapping=label, s_hat=s, d_hat=d, state=i,
                                model_class=st["class"], numbers=st["numbers"],
                                worst_factor=_distance(st["numbers"], dem)))
-        if not any(p["alpha_deg"] == alpha and p["reading"] == rd and p["mapping"] == label and p["grid"] == grid
-                   for p in points):
+        if not found:
             points.append(dict(grid=grid, alpha_deg=alpha, reading=rd, mapping=label, s_hat=s, d_hat=d, state=0,
                                model_class="none", numbers={}, worst_factor=math.nan))
 
@@ -153,13 +153,46 @@ def study_case(name: str, memo: dict, readings=tuple(READINGS)) -> dict:
         for label, s, d in chosen_mappings(meta):
             for off in ANGLE_OFFSETS:
                 add(alpha0 + off, label, s, d, rd, "angle")
-    flowing = [p for p in points if p["model_class"] == "flowing" and p["grid"] == "mapping"]
-    closest = min((p for p in flowing if math.isfinite(p["worst_factor"])), key=lambda p: p["worst_factor"],
-                  default=None)
     return {"case": name, "dem_verdict": meta["verdict"], "dem_alpha_deg": alpha0, "holdup": meta["holdup"],
-            "wall": meta["parameters"]["wall"], "dem": {q: dem[q] for q in DISTANCE}, "points": points,
-            "flowing_at_dem_angle": sorted({(p["reading"], p["mapping"]) for p in flowing}),
-            "closest": closest}
+            "wall": meta["parameters"]["wall"], "dem": {q: dem[q] for q in DISTANCE}, "points": points}
+
+
+def summary(c: dict) -> dict:
+    """What the study says of one DEM case (an entry of ``run()["cases"]``): the (reading, mapping) pairs
+    with a flowing state at the DEM's angle, those with a near-packed one, the closest flowing state
+    (overall and per reading), and per reading and angle-grid mapping the angles where the model flows."""
+    at = [pt for pt in c["points"] if pt["grid"] == "mapping"]
+    flowing = [pt for pt in at if pt["model_class"] == "flowing"]
+
+    def brief(pt):
+        return {"reading": pt["reading"], "mapping": pt["mapping"], "s_hat": pt["s_hat"], "d_hat": pt["d_hat"],
+                "alpha_deg": pt["alpha_deg"], "class": pt["model_class"],
+                "kind": compare._kind(pt["model_class"], pt["numbers"].get("max_nu")),
+                "worst_factor": pt["worst_factor"], "numbers": pt["numbers"]}
+
+    def closest(pts):
+        pts = [pt for pt in pts if pt["worst_factor"] is not None and math.isfinite(pt["worst_factor"])]
+        return brief(min(pts, key=lambda pt: pt["worst_factor"])) if pts else None
+
+    readings = sorted({pt["reading"] for pt in c["points"]})
+    angle = {}
+    for rd in readings:
+        angle[rd] = {}
+        for pt in c["points"]:
+            if pt["grid"] == "angle" and pt["reading"] == rd:
+                lst = angle[rd].setdefault(pt["mapping"], [])
+                if pt["model_class"] == "flowing" and pt["alpha_deg"] not in lst:
+                    lst.append(pt["alpha_deg"])
+        for k in angle[rd]:
+            angle[rd][k] = sorted(angle[rd][k])
+    return {"n_mappings": len({(pt["mapping"], pt["s_hat"], pt["d_hat"]) for pt in at}),
+            "n_censuses": len({(pt["reading"], pt["mapping"], pt["alpha_deg"], pt["grid"]) for pt in c["points"]}),
+            "flowing_at_dem_angle": sorted({(pt["reading"], pt["mapping"]) for pt in flowing}),
+            "near_packed_at_dem_angle": sorted({(pt["reading"], pt["mapping"]) for pt in at
+                                                if pt["model_class"] == "near_packed"}),
+            "closest": closest(flowing),
+            "closest_per_reading": {rd: closest([pt for pt in flowing if pt["reading"] == rd]) for rd in readings},
+            "angle_flowing": angle, "dem": c["dem"]}
 
 
 def run(cases=None, readings=tuple(READINGS), progress=print) -> dict:
@@ -168,8 +201,9 @@ def run(cases=None, readings=tuple(READINGS), progress=print) -> dict:
     for name in cases or dem_data.ALL_CASES:
         doc = study_case(name, memo, readings)
         if progress:
-            progress(f"{name}: {len(doc['flowing_at_dem_angle'])} (reading, mapping) pairs flow at the DEM's angle; "
-                     f"closest: {None if doc['closest'] is None else round(doc['closest']['worst_factor'], 3)}")
+            sm = summary(doc)
+            progress(f"{name}: {len(sm['flowing_at_dem_angle'])} (reading, mapping) pairs flow at the DEM's angle; "
+                     f"closest: {None if sm['closest'] is None else round(sm['closest']['worst_factor'], 3)}")
         out.append(doc)
     return {"command": "python validation/dem/mappings.py --out validation/dem", "readings": list(readings),
             "angle_offsets": list(ANGLE_OFFSETS), "distance": list(DISTANCE),

@@ -57,7 +57,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cases import BASE_CASES, V_SPHERE as V_SPHERE_UNIT, make_case  # noqa: E402
+from cases import BASE_CASES, V_SPHERE, make_case  # noqa: E402
 from steady import accelerating_test, final_verdict, steady_test, stopped_test  # noqa: E402
 
 #: time between samples of the time series and of the chunk profiles (d/g)^1/2
@@ -91,10 +91,7 @@ def import_lammps():
 
 def wall_reference(c: dict) -> dict:
     """Heights of the wall in z: ``eta0`` is the z of eta = 0; ``zlo`` the box floor."""
-    if c["wall"] == "rods":
-        sigma = c["d_hat"] and 1.0 / c["d_hat"]
-        return dict(eta0=sigma / 2.0, wall_centre_z=0.0, zlo=-sigma / 2.0 - 0.5)
-    if c["wall"] == "lattice":
+    if c["wall"] in ("rods", "lattice"):        # wall bodies of diameter sigma, axes or centres at z = 0
         sigma = 1.0 / c["d_hat"]
         return dict(eta0=sigma / 2.0, wall_centre_z=0.0, zlo=-sigma / 2.0 - 0.5)
     if c["wall"] == "flat":
@@ -160,12 +157,12 @@ def initial_from_model(c: dict, eta0: float, start: dict, rng: np.random.Generat
     per_layer = nx * ny
     dz_min = math.sqrt(max(1.0 - (ax * ax + ay * ay) / 4.0, 0.0)) + 0.02
     n = c["n_flow"]
-    xs, zs = [], []
+    xs = []
     layer, z_prev, placed = 0, None, 0
-    m_layer = per_layer * V_SPHERE_UNIT / (c["lx"] * c["ly"])
+    m_layer = per_layer * V_SPHERE / (c["lx"] * c["ly"])
     while placed < n:
         k = min(per_layer, n - placed)
-        m_mid = (placed + 0.5 * k) * V_SPHERE_UNIT / (c["lx"] * c["ly"])   # holdup below the layer's middle
+        m_mid = (placed + 0.5 * k) * V_SPHERE / (c["lx"] * c["ly"])   # holdup below the layer's middle
         z = float(np.interp(m_mid, cum, eta)) + eta0
         z = max(z, eta0 + 0.5 + 0.02) if z_prev is None else max(z, z_prev + dz_min)
         shift = 0.5 * (layer % 2)
@@ -174,7 +171,6 @@ def initial_from_model(c: dict, eta0: float, start: dict, rng: np.random.Generat
         ix, iy = idx[keep] % nx, idx[keep] // nx
         xs.append(np.column_stack([((ix + 0.5 + shift) * ax) % c["lx"], ((iy + 0.5 + shift) * ay) % c["ly"],
                                    np.full(k, z)]))
-        zs.append(np.full(k, z))
         placed += k
         layer += 1
         z_prev = z
