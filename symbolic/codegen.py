@@ -31,6 +31,9 @@ What is written (``python -m symbolic generate``):
 ``wall_index.py``
     The census's wall residual of every wall in one module, selected by an index (scalars): what
     the compiled census calls, so that a new wall needs no edit there.
+``dop853.py``
+    The tableau of the Runge-Kutta pair DOP853 the census integrates with (SciPy's numbers, so that
+    a census need not import SciPy).
 ``__init__.py``
     The index: names, the closures, the readings of :mod:`symbolic.readings`.
 
@@ -116,6 +119,8 @@ def input_hash(module: str) -> str:
         parts = [_tree_digest(inspect.getsource(cl.expr)), cl.source.encode(), str(NU_M).encode(),
                  _tree_digest((HERE / "codegen.py").read_text())]
         return _digest(module, parts)
+    if module == "dop853":
+        return _digest(module, [_dop853_numbers().encode(), _tree_digest((HERE / "codegen.py").read_text())])
     if module == "__init__":
         return _digest(module, _files(INDEX_SOURCES))
     if module == "unsteady":
@@ -132,7 +137,7 @@ def banner(module: str, what: str) -> str:
 
 def module_names() -> list[str]:
     """The generated modules, without ``.py``."""
-    return (["__init__", "coefficients", "system", "topdown", "unsteady", "closure_index", "wall_index"]
+    return (["__init__", "coefficients", "system", "topdown", "unsteady", "closure_index", "wall_index", "dop853"]
             + [f"wall_{n}" for n in Wa.WALLS] + [f"chi_{n}" for n in Cl.RADIAL_DISTRIBUTIONS])
 
 
@@ -468,9 +473,7 @@ def topdown_module() -> str:
 def _imports(body: str) -> str:
     """The import lines (and NU_M) that the generated ``body`` uses, then two blank lines."""
     lines = ["", "import numpy"]
-    if "expit(" in body:
-        lines.append("from scipy.special import expit")
-    used = [n for n in ("coefficients", "coefficients_at_phi", "values", "values_at_phi")
+    used = [n for n in ("coefficients", "coefficients_at_phi", "values", "values_at_phi", "expit")
             if re.search(rf"\b{n}\(", body)]
     if used:
         lines += ["", f"from .coefficients import {', '.join(used)}"]
@@ -561,8 +564,14 @@ def coefficients_module() -> str:
     by_name = dict(zip(derivs, douts))
     bulk = ", ".join(S.BULK_PARAM_NAMES)
     bulk_default = ", ".join(f"{n}=0.0" for n in S.BULK_PARAM_NAMES)
-    lines = [banner("coefficients", what), "from scipy.special import expit", "",
+    lines = [banner("coefficients", what), "import numpy", "",
              f"NU_M = {float(NU_M)!r}", "", "",
+             "def expit(x):",
+             '    """The logistic function 1/(1 + e^-x), elementwise, from e^-|x| so that nothing overflows (the\n'
+             "    formula of the compiled census's nu and z, ``bvp_chute.solve.jit``; NumPy alone, where SciPy's\n"
+             '    ``expit`` would cost its package import)."""',
+             "    e = numpy.exp(-numpy.abs(x))",
+             "    return numpy.where(numpy.asarray(x) >= 0, 1.0, e) / (1.0 + e)", "", "",
              f"def values(nu, z, r, mu, closure, {bulk_default}):",
              '    """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``\n'
              '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``).\n\n'
@@ -803,6 +812,36 @@ def init_module() -> str:
     ]) + "\n"
 
 
+def _dop853_numbers() -> str:
+    """The assignments of the DOP853 tableau, as SciPy's ``DOP853`` class holds it (every float by its
+    repr, which reads back to the same bits)."""
+    from scipy.integrate import DOP853 as D
+
+    def vec(v, indent="    "):
+        return "".join(f"{indent}{float(x)!r},\n" for x in v)
+
+    rows = "".join(f"    [{', '.join(repr(float(x)) for x in row)}],\n" for row in D.A)
+    return (f"N_STAGES = {int(D.n_stages)}\nORDER = {int(D.order)}\n"
+            f"ERROR_ESTIMATOR_ORDER = {int(D.error_estimator_order)}\n\n"
+            f"#: the nodes c_i of the {int(D.n_stages)} stages\nC = numpy.array([\n{vec(D.C)}])\n"
+            f"#: the coupling a_ij (row i: stage i's weights on the stages before it)\nA = numpy.array([\n{rows}])\n"
+            f"#: the weights of the 8th-order solution\nB = numpy.array([\n{vec(D.B)}])\n"
+            "#: the embedded 3rd- and 5th-order error estimators (on the 12 stages and the rate at the step's end)\n"
+            f"E3 = numpy.array([\n{vec(D.E3)}])\nE5 = numpy.array([\n{vec(D.E5)}])\n")
+
+
+def dop853_module() -> str:
+    """The tableau of the Runge-Kutta pair DOP853 the census integrates with, taken from SciPy when
+    generated (``bvp_chute.solve.topdown`` and ``bvp_chute.solve.jit`` read it here, so that a census
+    imports no part of SciPy: ``scipy.integrate`` alone costs some 0.2 s to import)."""
+    what = ("The explicit Runge-Kutta pair DOP853 (Hairer, Norsett & Wanner, Solving Ordinary Differential\n"
+            "Equations I, 2nd ed., §II.10; order 8, its error estimated by embedded 5th- and 3rd-order\n"
+            "combinations): the numbers of SciPy's ``scipy.integrate.DOP853`` (the ones ``solve_ivp`` uses),\n"
+            "written out so that the census's integrator (``bvp_chute.solve.topdown``, ``bvp_chute.solve.jit``)\n"
+            "imports no part of SciPy.  tests/test_generated.py checks them against SciPy's, bit for bit.")
+    return banner("dop853", what) + "\nimport numpy\n\n" + _dop853_numbers()
+
+
 def module_text(name: str) -> str:
     """The text of the generated module ``name``."""
     if name == "__init__":
@@ -821,6 +860,8 @@ def module_text(name: str) -> str:
         return unsteady_module()
     if name == "closure_index":
         return closure_index_module()
+    if name == "dop853":
+        return dop853_module()
     return chi_module(name[len("chi_"):])
 
 

@@ -15,6 +15,7 @@ radial distribution), as the solver uses them.
 from __future__ import annotations
 
 import importlib
+import math
 import os
 import shutil
 import subprocess
@@ -82,8 +83,57 @@ def test_cheap_modules_regenerate_byte_identical():
     the systems and the wall module are compared by the slow full regeneration."""
     from symbolic import codegen
     for name in codegen.module_names():
-        if name == "__init__" or name.startswith("chi_"):
+        if name in ("__init__", "dop853") or name.startswith("chi_"):
             assert codegen.module_text(name) == (GEN_DIR / f"{name}.py").read_text(), name
+
+
+def test_dop853_tableau_is_scipys_and_of_order_8():
+    """The census's Runge-Kutta tableau (generated so that a census imports no SciPy) is SciPy's DOP853
+    bit for bit, and works as an 8th-order method on its own: y' = cos(t) y, y(0) = 1 (y = exp(sin t),
+    which uses the nodes C too) over [0, 2] with n and 2n fixed steps loses a factor 2^8 in error."""
+    from scipy.integrate import DOP853
+    from bvp_chute._generated import dop853 as T
+    for k in ("C", "A", "B", "E3", "E5"):
+        got, want = getattr(T, k), getattr(DOP853, k)
+        assert got.shape == want.shape and got.dtype == want.dtype, k
+        assert np.array_equal(got, want), k
+    assert (T.N_STAGES, T.ORDER, T.ERROR_ESTIMATOR_ORDER) == (DOP853.n_stages, DOP853.order,
+                                                              DOP853.error_estimator_order)
+
+    def solve(n):
+        h, t, y = 2.0 / n, 0.0, 1.0
+        for _ in range(n):
+            K = np.zeros(T.N_STAGES)
+            for i in range(T.N_STAGES):
+                K[i] = math.cos(t + T.C[i] * h) * (y + h * (T.A[i, :i] @ K[:i]))
+            y, t = y + h * (T.B @ K), t + h
+        return abs(y - math.exp(math.sin(2.0)))
+
+    e = [solve(n) for n in (2, 4, 8)]
+    orders = [math.log2(e[0] / e[1]), math.log2(e[1] / e[2])]
+    assert all(7.5 < q < 9.5 for q in orders), (e, orders)
+    # the 5th-order estimator is zero on a constant rate (its weights sum to 0), as an error estimate must be
+    assert abs(T.E5.sum()) < 1e-15 and abs(T.E3.sum()) < 1e-15
+
+
+def test_expit_is_the_logistic_function_without_overflow():
+    """The generated coefficients' expit (NumPy only, so that the model imports no SciPy) is
+    1/(1 + e^-x) to 2 ulp against mpmath at 40 digits over |x| <= 1000, without overflow at the ends,
+    and agrees with SciPy's expit to 4 ulp."""
+    from scipy.special import expit as scipy_expit
+    from bvp_chute._generated.coefficients import expit
+    x = np.concatenate([np.linspace(-40.0, 40.0, 801), [-1000.0, -745.0, -700.0, -50.0, 50.0, 700.0, 1000.0, 0.0]])
+    with np.errstate(over="raise", invalid="raise", divide="raise"):     # e^-|x| may underflow, to 0 rightly
+        got = expit(x)
+    with mpmath.workdps(MP_DPS):
+        want = np.array([float(1 / (1 + mpmath.exp(-mpmath.mpf(v)))) for v in x])
+    tiny = want == 0.0
+    assert np.array_equal(got[tiny], want[tiny])
+    ulp = np.spacing(np.abs(want[~tiny]))
+    assert np.max(np.abs(got[~tiny] - want[~tiny]) / ulp) <= 2.0
+    # SciPy's expit (1/(1 + exp(-x)) for every x) carries its own rounding: 4 ulp between the two
+    assert np.max(np.abs(got - scipy_expit(x)) / np.maximum(np.spacing(np.abs(want)), 5e-324)) <= 4.0
+    assert isinstance(expit(0.5), np.floating) and expit(0.5) == 1.0 / (1.0 + math.exp(-0.5))
 
 
 @pytest.mark.slow

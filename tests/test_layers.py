@@ -162,6 +162,31 @@ def test_the_library_changes_no_global_matplotlib_state():
     assert run.returncode == 0, run.stdout + run.stderr
 
 
+def test_a_census_command_imports_no_scipy(tmp_path):
+    """``chute census SCENE --holdup LO:HI`` needs no SciPy: the census's integrator takes its tableau
+    from the generated ``dop853`` module, the model its expit from the generated coefficients, and every
+    SciPy solver (solve_bvp, brentq, the banded solves of the §5 scheme) is imported where it is used.
+    SciPy costs some 0.3 s to import, a quarter of the command (issue 20's speed target); numba, when
+    the compiled census is on, imports scipy.linalg itself, so the check runs the NumPy census.
+    A solve (collocation) does import it: the second half checks that the lazy imports still work."""
+    code = ("import sys, io, contextlib\nfrom bvp_chute import cli\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    rc = cli.main(['census', 'fig9', '--holdup', '0.5:2', '--out', sys.argv[1]])\n"
+            "print(' '.join(sorted(m for m in sys.modules if m == 'scipy' or m.startswith('scipy.'))))\n"
+            "from bvp_chute import BUILTIN, solve\n"
+            "s = solve(BUILTIN['fig9'])\n"
+            "print(s.status, 'scipy.integrate' in sys.modules)\n"
+            "sys.exit(rc)\n")
+    env = {**os.environ, "MPLBACKEND": "Agg", "BVP_CHUTE_JIT": "0"}
+    run = subprocess.run([sys.executable, "-c", code, str(tmp_path / "out")], capture_output=True, text=True,
+                         timeout=300, env=env)
+    assert run.returncode == 0, run.stdout + run.stderr
+    scipy_modules, solved = run.stdout.splitlines()
+    assert scipy_modules == "", f"a census imported {scipy_modules}"
+    assert solved == "converged True", solved
+    assert (tmp_path / "out" / "census.png").is_file()
+
+
 def test_allowed_values_are_stated_once():
     """The scene-file schema's allowed texts are the specs' own; the dataclasses check the same specs."""
     from bvp_chute import ModelOptions, Scene, SolverOptions

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 73fccfc669c4ef176e09f47a8ed82f953c6c59675253891ae8e6ad2d1738a7d7
+# INPUT_HASH: 52be0557e7f75debceec785f48d882980b286bc918e4a7ccac477c1434289418
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -3,7 +3,7 @@
 chi1 and chi2 of every radial distribution of symbolic/closures.py, selected by its index k in
 NAMES (the same expressions as the chi_<name> modules); scalars only: a Python if on k.
 """
-# INPUT_HASH: d2344f1b36277a0e22c49eca6086625cfb40bf4a2b0f9a2474d7e7bf1bf8bfa1
+# INPUT_HASH: 9e1e52836b4ba5591827663f456245e14bb738f6dea8ab951155a53902925df2
 
 NAMES = ('ma_ahmadi', 'carnahan_starling', 'lun_savage')
 

@@ -5,11 +5,19 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 4084c47f98805bf48ca7cea526e52aaa3d98a050f78aba08faf856a69451b030
+# INPUT_HASH: 09c3baf5a16ae49731c0d160531bfc10b9ac6ac2a6237af3152931c4addd3b7d
 
-from scipy.special import expit
+import numpy
 
 NU_M = 0.644
+
+
+def expit(x):
+    """The logistic function 1/(1 + e^-x), elementwise, from e^-|x| so that nothing overflows (the
+    formula of the compiled census's nu and z, ``bvp_chute.solve.jit``; NumPy alone, where SciPy's
+    ``expit`` would cost its package import)."""
+    e = numpy.exp(-numpy.abs(x))
+    return numpy.where(numpy.asarray(x) >= 0, 1.0, e) / (1.0 + e)
 
 
 def values(nu, z, r, mu, closure, f0_mu=0.0, f3_nu=0.0, f3_rounded=0.0):

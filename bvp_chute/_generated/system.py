@@ -7,7 +7,7 @@ as §4 does; cg_flux = 1 keeps it.  The form switches are parameters too (symbol
 FORM_SWITCHES): f0_mu, f3_nu, f3_rounded reach the coefficients, shear_54 = 1 integrates the
 velocity by (54) instead of (38).  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 82dd34f36dd95c3516c4bd3b9b63ad1ff537b8c0d31595d32b24d6144eaf318d
+# INPUT_HASH: 4fb6f1bbb38de0f24c779a9a4a4d9cbf9d7714a8749d171730e9692f14420d73
 
 import numpy
 

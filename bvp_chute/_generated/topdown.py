@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is each wall'
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: cf272909a4399e349cf1a89d490fa7cdb38dbefd36cd69173f0bac1107985212
+# INPUT_HASH: df1697edd9afa8e9de3b95f4f7543190f715c2e79c3dd69ee22549d2a76ed002
 
 import numpy
 

@@ -5,7 +5,7 @@ above a point; m = 0 the free surface, m = M the wall), time in (d/g)^(1/2):
     nu_t = src_nu,  v_t = src_v + d(Pi)/dm,  u_t = src_u - d(S)/dm,  2 w w_t = src_e + d(K)/dm,
 with the wall conditions of every wall that fixes the slip (WALLS).
 """
-# INPUT_HASH: e72f1e03919c90389fe543df7e31891ed238ad0867e9e192868ac60ee1ce5a17
+# INPUT_HASH: eab8d341cf8f7f2bd6f72d77c96d4690d3754e9b5c452a1e9452efdf4168a0b0
 
 import numpy
 

@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: ab0860ec8d0e7122931158ee6113e0b235f54ca358f55388a4308686c3d60103
+# INPUT_HASH: 12b58355f76fd47f30fe7d5e079bf8bad753a2384448736784dbba4c0010add3
 
 import numpy
 

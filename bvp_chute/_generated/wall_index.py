@@ -3,7 +3,7 @@
 The census's wall residual r and dr/dphi of every wall of symbolic/walls.py, selected by its index
 i in NAMES (the same expressions as the wall_<name> modules' wall_residual_of); scalars only.
 """
-# INPUT_HASH: 01998242dbb171040bf9c568d2eadbedd494bd07c7da005715aae1c675111e71
+# INPUT_HASH: a55a1e2ad7bdbddf729cd848a2fe6c4d80bfcf1c6862964218767b74dbba1a35
 
 import numpy
 

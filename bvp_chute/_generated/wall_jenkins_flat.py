@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: e562fc043960f1f90f3e86848a87381e570bdb255e99cf315ce1c13acabca017
+# INPUT_HASH: 2dcb8f16c077583423727adb197e39b5d98bf3067feab0e67ec58b3fabae8a9c
 
 import numpy
 

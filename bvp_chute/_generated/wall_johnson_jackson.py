@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: 9d9ca9843f30f0281fc2a71c10945cb46e8470ce0d0228b70719a9c7506f4114
+# INPUT_HASH: 1df4f8c22e2670b170fbec7c6f70e657c556bae4857372806039eef63e032ed4
 
 import numpy
 

@@ -13,7 +13,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FuncFormatter, NullLocator
 
 from ..solve.census import CURVE_COLUMNS
 from . import runlog
@@ -72,10 +72,6 @@ def _plain(v, _pos=None) -> str:
     return f"{v:g}"
 
 
-def _blank(v, _pos=None) -> str:
-    return ""
-
-
 def _plain_2_5(v, _pos=None) -> str:
     """A minor tick's label on a log axis: only at 2 and 5 times a power of ten."""
     if not v > 0:
@@ -89,7 +85,10 @@ def census_figure(curve_census, target=None):
     fig = _figure(figsize=(11.0, 4.6))
     axes = fig.subplots(1, 2)
     cu = curve_census.curve
-    keys = (("slip_velocity", r"slip velocity $u_w/(gd)^{1/2}$"), ("height", r"$H(10^{-2})/d$"))
+    # plain-text labels, not mathtext as the other pictures: a census command draws one picture, and
+    # building the mathtext parser for it, with the log axis's minor ticks, was 0.12 s of the command's
+    # 0.27 s of drawing (figure 9's scene)
+    keys = (("slip_velocity", "slip velocity u_w/√(gd)"), ("height", "H(10⁻²)/d"))
     for ax, (key, label) in zip(axes, keys):
         _style(ax)
         if len(cu.get("holdup", ())):
@@ -115,7 +114,7 @@ def census_figure(curve_census, target=None):
         for e in curve_census.ends:
             for a in e.asymptotes:
                 ax.axvline(a, color="C4", ls="--", lw=0.8, zorder=0,
-                           label=r"asymptote ($w_\mathrm{top}\to 0$ or $\infty$)" if (ax is axes[0] and first) else None)
+                           label="asymptote (w_top → 0 or ∞)" if (ax is axes[0] and first) else None)
                 first = False
         if target is not None:
             if target.height is None and len(target.holdups) == 1:
@@ -139,9 +138,12 @@ def census_figure(curve_census, target=None):
         # reads better so than as 10^-1, and plain labels need no mathtext (a third of the picture's cost)
         for axis in logs:
             axis.set_major_formatter(FuncFormatter(_plain))
-            axis.set_minor_formatter(FuncFormatter(_plain_2_5 if axis is ax.xaxis else _blank))
+            if axis is ax.xaxis:
+                axis.set_minor_formatter(FuncFormatter(_plain_2_5))
+            else:       # the decades alone on a log-scaled value axis: its minor ticks would carry no label
+                axis.set_minor_locator(NullLocator())
         ax.tick_params(which="minor", labelsize=8)
-        ax.set_xlabel(r"holdup $m = \int\nu\,d\eta$ (in $d$)", fontsize=9)
+        ax.set_xlabel("holdup m = ∫ν dη (in d)", fontsize=9)
         ax.set_ylabel(label, fontsize=9)
         if not len(cu.get("holdup", ())) and math.isfinite(curve_census.holdups[0]):
             ax.set_xlim(curve_census.holdups[0], curve_census.holdups[-1])     # the range asked for, empty

@@ -12,7 +12,6 @@ import importlib
 from functools import lru_cache
 
 import numpy as np
-from scipy.special import expit
 
 from .. import _generated as gen
 from .._generated import coefficients as _coefficients
@@ -36,7 +35,7 @@ def closure_module(radial_distribution: str):
 def nu_z_from_phi(phi):
     """nu and z = 1 - nu/nu_m from phi = ln(nu/(nu_m - nu)), without cancellation."""
     phi = np.asarray(phi, dtype=float)
-    return NU_M * expit(phi), expit(-phi)
+    return NU_M * _coefficients.expit(phi), _coefficients.expit(-phi)
 
 
 def check_nu(nu, name="nu"):

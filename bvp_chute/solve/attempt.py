@@ -14,7 +14,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_bvp
 
 from ..model import nu_z_from_phi
 from .admissibility import classify
@@ -141,6 +140,7 @@ def run(P: Problem, s, y, opt: SolverOptions, cold: bool = False, deadline: floa
 
     analytic = opt.jacobian == "analytic"
     max_nodes = min(opt.start_max_nodes, opt.max_nodes) if cold else opt.max_nodes
+    from scipy.integrate import solve_bvp        # here, not at import: a census imports no SciPy
     try:
         with np.errstate(all="ignore"):
             res = solve_bvp(fun, bc, s, y, fun_jac=jac if analytic else None, bc_jac=bcj if analytic else None,

@@ -59,7 +59,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..model import NU_M, phi_from_nu
 from .problem import Problem
@@ -222,6 +221,7 @@ def _refined(f, nu, values, which):
         if lo < 0 or hi >= phis.size:
             continue
         a, b = sorted((float(phis[lo]), float(phis[hi])))
+        from scipy.optimize import minimize_scalar     # here, not at import: a census imports no SciPy
         res = minimize_scalar(lambda x: sign * float(f(np.array([x]))[0]), bounds=(a, b), method="bounded",
                               options={"xatol": 1e-10 * max(1.0, abs(a), abs(b))})
         if np.isfinite(res.fun):

@@ -13,7 +13,6 @@ converge to different steady states (the model has several for some parameters).
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import cumulative_trapezoid
 
 from ..model import NU_M
 from .options import GUESS_NAMES
@@ -43,6 +42,7 @@ def overburden_guess(P: Problem, x: np.ndarray, nu_c: float, w_factor: float = 1
     y = np.zeros((4, x.size))
     y[2] = phi
     f = P.functions("overburden")[0](x, y)
+    from scipy.integrate import cumulative_trapezoid     # here, not at import: a census imports no SciPy
     y[0] = cumulative_trapezoid(f[0], x, initial=0.0)
     slip = P.slip_phi(phi[0], P.w_from(P.N0, phi[0]))     # (49) at the start's wall state
     y[1] = slip + cumulative_trapezoid(f[1], x, initial=0.0)

@@ -34,9 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.integrate import DOP853
 
 from .. import _generated as gen
+from .._generated import dop853 as DOP853
 from .._generated import closure_index, wall_index
 from .._generated import coefficients as gen_co
 from .._generated import topdown as gen_td
@@ -69,8 +69,8 @@ _A = np.ascontiguousarray(DOP853.A, dtype=float)
 _B = np.ascontiguousarray(DOP853.B, dtype=float)
 _E3 = np.ascontiguousarray(DOP853.E3, dtype=float)
 _E5 = np.ascontiguousarray(DOP853.E5, dtype=float)
-_STAGES = int(DOP853.n_stages)
-_EXPONENT = 1.0 / (DOP853.error_estimator_order + 1)
+_STAGES = int(DOP853.N_STAGES)
+_EXPONENT = 1.0 / (DOP853.ERROR_ESTIMATOR_ORDER + 1)
 
 #: the closures, in the order of their index ``cid`` (the generated ``closure_index``: every registered
 #: closure, so a new one needs no edit here); the walls likewise, by ``wid`` (``wall_index``)
@@ -104,7 +104,7 @@ def cache_dir() -> Path:
     the calling function's file).  Under $NUMBA_CACHE_DIR if set, else the user cache folder."""
     import numba as nb
     h = hashlib.sha256(nb.__version__.encode())
-    for mod in (sys.modules[__name__], gen_co, gen_td, closure_index, wall_index):
+    for mod in (sys.modules[__name__], gen_co, gen_td, closure_index, wall_index, DOP853):
         h.update(Path(mod.__file__).read_bytes())
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "bvp_chute")

@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 from dataclasses import fields as dc_fields
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..model import NU_M, nu_z_from_phi
 from .problem import Problem
@@ -465,6 +464,7 @@ def crossing_height(pr: Profiles, nu_s: float):
         return math.nan, math.nan
     i = above[-1]
     phi_s = math.log(nu_s / (NU_M - nu_s))
+    from scipy.optimize import brentq     # here, not at import: a census imports no SciPy
     s_star = brentq(lambda s: float(pr.sol(s)[2]) - phi_s, pr.s[i], pr.s[i + 1], xtol=1e-14)
     return s_star, float(pr.states(np.array([s_star]))["eta"][0])
 

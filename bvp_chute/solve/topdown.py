@@ -29,8 +29,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import DOP853
-
+from .._generated import dop853 as DOP853
 from .._generated import topdown as gen_td
 from .._generated import wall_index
 from ..model import NU_M, Scene
@@ -60,12 +59,12 @@ PHI_DILUTE = math.log(NU_DILUTE / NU_M)
 LIMITS = (PHI_CLIP, PHI_DILUTE, MAX_STEP, MIN_STEP, Q_BLOWUP)
 
 # The explicit Runge-Kutta pair DOP853 (Hairer, Norsett & Wanner, Solving ODEs I, §II.10): order 8,
-# error estimated by its embedded 5th- and 3rd-order combinations; its tableau is read from SciPy's
-# public class (the same numbers solve_ivp uses).
+# error estimated by its embedded 5th- and 3rd-order combinations; its tableau is SciPy's (the same
+# numbers solve_ivp uses), generated into bvp_chute._generated.dop853 so that a census imports no SciPy.
 _C, _A, _B = DOP853.C, DOP853.A, DOP853.B
 _E3, _E5 = DOP853.E3, DOP853.E5
-_STAGES = DOP853.n_stages
-_EXPONENT = 1.0 / (DOP853.error_estimator_order + 1)
+_STAGES = DOP853.N_STAGES
+_EXPONENT = 1.0 / (DOP853.ERROR_ESTIMATOR_ORDER + 1)
 N_STATES = 5
 
 

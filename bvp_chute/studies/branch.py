@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from dataclasses import fields as dc_fields
 
 import numpy as np
-from scipy.integrate import solve_bvp
 
 from ..model import CONTINUABLE
 from ..solve.attempt import Attempt, frozen, to_solution
@@ -194,6 +193,7 @@ def _step(scene, param, ybar, ydot, lbar, ldot, ds, weights, c_lam, x_mesh, y_gu
         return A, B, dp
 
     Y0 = np.vstack([y_guess, np.zeros(x_mesh.size)])
+    from scipy.integrate import solve_bvp     # here, not at import: a census imports no SciPy
     try:
         with np.errstate(all="ignore"):     # a Newton iterate far from the branch can overflow the model
             res = solve_bvp(fun, bc, x_mesh, Y0, p=[l_guess], fun_jac=fun_jac, bc_jac=bc_jac,

@@ -65,8 +65,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.linalg import solve_banded
 
 from ..model import NU_M, Scene, nu_z_from_phi, phi_from_nu
 from ..solve.problem import Problem
@@ -200,6 +198,7 @@ class PaperResult:
 
     def __call__(self, eta):
         """u, nu, w at heights ``eta`` (cubic interpolation through the nodes; flat above H)."""
+        from scipy.interpolate import CubicSpline     # SciPy where used: a census imports none of it
         e = np.clip(np.asarray(eta, dtype=float), self.eta[0], self.eta[-1])
         return {k: CubicSpline(self.eta, getattr(self, k))(e) for k in ("u", "nu", "w", "N")}
 
@@ -351,6 +350,7 @@ def solve_nu(M: Model, eta, w, nu0, N0, closure, printed, tol, max_newton=200):
         With closure "holdup", a Newton that does not converge falls back to the node-by-node
         bracketed solve.
     """
+    from scipy.linalg import solve_banded     # SciPy where used: a census imports none of it
     P = M.P
     n = eta.size
     h = np.diff(eta)
@@ -457,6 +457,7 @@ def integrate_u(M: Model, eta, nu, w, u_w, printed):
     ndarray
         u at the nodes.
     """
+    from scipy.interpolate import CubicSpline     # SciPy where used: a census imports none of it
     c = M.coef(nu)
     with np.errstate(divide="ignore", invalid="ignore"):
         # F0 of (38), or 1 for (54) as printed: PRINTABLE "54" or the scene's shear_rate = "eq54"
@@ -544,6 +545,7 @@ def sweep(M: Model, eta, state, N0, opt: PaperOptions):
     (state, message) : (tuple or None, str)
         (nu, w, u, u_w) of iteration k + 1 and "", or None and why the sweep failed.
     """
+    from scipy.linalg import solve_banded     # SciPy where used: a census imports none of it
     nu, w, u, u_w = state
     pr = opt.printed
     # (ii) w from (55), (59), (60) with coefficients of iteration k
