@@ -229,7 +229,7 @@ def _prologue_p(needed, phi=None, given=()):
         lines = _unpack(S.PARAM_NAMES, set(needed) - set(given), "p")
         names = ", ".join(n if n in needed else "_" for n in order)
         return lines + [f"    nu, z, ({names}) = {fn}_at_phi({phi}, p, closure)" if coeff
-                        else f"    nu, z = NU_M * expit({phi}), expit(-{phi})"]
+                        else f"    nu, z = nu_z({phi})"]
     bulk = ", ".join(S.BULK_PARAM_NAMES)
     params = (set(needed) | ({"r", "mu", *S.BULK_PARAM_NAMES} if coeff else set())) - set(given)
     return _unpack(S.PARAM_NAMES, params, "p") + _unpack(order, needed, f"{fn}(nu, z, r, mu, closure, {bulk})")
@@ -473,7 +473,7 @@ def topdown_module() -> str:
 def _imports(body: str) -> str:
     """The import lines (and NU_M) that the generated ``body`` uses, then two blank lines."""
     lines = ["", "import numpy"]
-    used = [n for n in ("coefficients", "coefficients_at_phi", "values", "values_at_phi", "expit")
+    used = [n for n in ("coefficients", "coefficients_at_phi", "values", "values_at_phi", "nu_z")
             if re.search(rf"\b{n}\(", body)]
     if used:
         lines += ["", f"from .coefficients import {', '.join(used)}"]
@@ -572,6 +572,13 @@ def coefficients_module() -> str:
              '    ``expit`` would cost its package import)."""',
              "    e = numpy.exp(-numpy.abs(x))",
              "    return numpy.where(numpy.asarray(x) >= 0, 1.0, e) / (1.0 + e)", "", "",
+             "def nu_z(phi):",
+             '    """nu = nu_m expit(phi) and z = 1 - nu/nu_m = expit(-phi), from one exponential (the same\n'
+             '    numbers as ``expit`` gives each, to the bit)."""',
+             "    e = numpy.exp(-numpy.abs(phi))",
+             "    d = 1.0 + e",
+             "    up = numpy.asarray(phi) >= 0",
+             "    return NU_M * (numpy.where(up, 1.0, e) / d), numpy.where(up, e, 1.0) / d", "", "",
              f"def values(nu, z, r, mu, closure, {bulk_default}):",
              '    """The coefficients without derivatives at (nu, z = 1 - nu/nu_m), in the order of ``VALUE_NAMES``\n'
              '    in ``bvp_chute._generated``; (34)-(38) and (11) as derived; not broadcast (see ``values_of``).\n\n'
@@ -600,7 +607,7 @@ def coefficients_module() -> str:
         lines += ["", "", f"def {fn}_at_phi(phi, p, closure):",
                   f'    """nu, z = 1 - nu/nu_m and {what_} at the state phi = ln(nu/(nu_m - nu)),\n'
                   f'    with r, mu and {bulk} taken from the parameter vector p (order ``PARAM_NAMES``)."""',
-                  "    nu, z = NU_M * expit(phi), expit(-phi)",
+                  "    nu, z = nu_z(phi)",
                   f"    return nu, z, {fn}(nu, z, p[{ir}], p[{imu}], closure, {from_p})"]
     return "\n".join(lines) + "\n"
 

@@ -47,6 +47,13 @@ class _Stub:
         mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
         return (mid[:, None] + half[:, None] * GL_X).ravel(), (half[:, None] * GL_W).ravel()
 
+    def node_states(self):
+        return self.states(self.s)
+
+    def gauss_states(self):
+        pts, wts = self.gauss()
+        return pts, wts, self.states(pts)
+
 
 def _phi_of_gap(z):
     """phi = ln(nu/(nu_m - nu)) for a packing gap z = 1 - nu/nu_m."""

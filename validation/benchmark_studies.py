@@ -1,6 +1,6 @@
 """What the common studies cost, as ratios against a baseline checkout measured in the same run.
 
-Run:  git worktree add ../baseline dfeeb2e          # the code before the speed work
+Run:  git worktree add ../baseline ed0f5c2          # the code before the speed work (issue 20's reference)
       python validation/benchmark_studies.py --baseline ../baseline [--quick] [--out DIR]
 
 Each study runs as a subprocess with PYTHONPATH set to the baseline checkout and then to this
@@ -17,7 +17,8 @@ ratio baseline/current is the speed-up.  The studies:
 * ``single``: 20 cold solves of figure 9 (the census and its polish now; the initial guesses before);
 * ``census``: the census of figure 9's whole scene (holdups 0.1-20) in the library, and end to end as
   ``chute census fig9 --holdup 0.1:20`` against the baseline's ``chute solve fig9 --all`` (24 starts at
-  one holdup), and a 15-angle map (figure 9's scene at 16-30 deg, each angle's whole solution set).
+  one holdup), five of each, alternating, and a 15-angle map (figure 9's scene at 16-30 deg, each
+  angle's whole solution set); the library times are medians of several calls.
 
 Writes DIR/benchmark_studies.md and .json (default DIR out/validation; ``--out
 validation/results`` updates the committed table).
@@ -47,20 +48,26 @@ sc = BUILTIN["fig3_s0"].with_(alpha_deg=10.0)
 t = time.perf_counter(); s = solve(sc); out["fig3_s0 at 10 deg"] = [time.perf_counter() - t, s.status]
 print(json.dumps(out))
 '''
+#: end-to-end runs of each side (census against solve --all), alternating
+E2E_RUNS = 5
 CENSUS = '''
 import time, warnings, json
 warnings.simplefilter("ignore")
 from bvp_chute import BUILTIN
 from bvp_chute.solve.census import census, CensusOptions
 opt = CensusOptions(polish=False)
-census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)          # imports and first-call costs
-t = time.perf_counter()
-c = census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)
-one = time.perf_counter() - t
 import sys
 from bvp_chute.solve import jit
+census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)          # imports and first-call costs
+times = []
+for _ in range(3 if "--no-fifteen" in sys.argv else 5):          # the median of several calls
+    t = time.perf_counter()
+    c = census(BUILTIN["fig9"], holdup=(0.1, 20.0), options=opt)
+    times.append(time.perf_counter() - t)
+one = sorted(times)[len(times) // 2]
 if "--no-fifteen" in sys.argv:
-    print(json.dumps({"scene_s": one, "points": int(len(c.curve["holdup"])), "compiled": jit.available()}))
+    print(json.dumps({"scene_s": one, "scene_s_all": times, "points": int(len(c.curve["holdup"])),
+                      "compiled": jit.available()}))
     raise SystemExit
 t = time.perf_counter()
 flowing = 0
@@ -68,7 +75,8 @@ for a in range(16, 31):
     ca = census(BUILTIN["fig9"].with_(alpha_deg=float(a)), holdup=(0.1, 20.0), options=opt)
     flowing += int(sum(ca.curve["class"] == "flowing")) if len(ca.curve["holdup"]) else 0
 fifteen = time.perf_counter() - t
-print(json.dumps({"scene_s": one, "points": int(len(c.curve["holdup"])), "folds": [f.holdup for f in c.folds],
+print(json.dumps({"scene_s": one, "scene_s_all": times, "points": int(len(c.curve["holdup"])),
+                  "folds": [f.holdup for f in c.folds],
                   "fifteen_s": fifteen, "fifteen_flowing_points": flowing, "compiled": jit.available()}))
 '''
 SINGLE = '''
@@ -155,16 +163,18 @@ def main(argv=None):
             # the same census in NumPy (the compiled trajectories off), in the same run
             dt, p = run([py, "-c", CENSUS, "--no-fifteen"], HERE, tmp, extra_env={"BVP_CHUTE_JIT": "0"})
             lib_np = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else p.stderr[-500:]
-            # end to end, three of each, alternating; the medians
+            # end to end, five of each, alternating (each pair back to back); the medians
             cur, base_all = [], []
-            for k in range(3):
+            for k in range(E2E_RUNS):
                 cur.append(run([py, "-m", "bvp_chute", "census", "fig9", "--holdup", "0.1:20", "--out", f"cen{k}"],
                                HERE, tmp)[0])
                 base_all.append(run([py, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", f"all{k}"],
                                     sides["baseline"], tmp)[0])
-            cur, base_all = sorted(cur)[1], sorted(base_all)[1]
-            res["census"] = dict(library=lib, library_numpy=lib_np, cli_census_s=cur, baseline_solve_all_s=base_all,
-                                 ratio=base_all / cur)
+            pairs = [b / c for b, c in zip(base_all, cur)]
+            res["census"] = dict(library=lib, library_numpy=lib_np, cli_census_s=sorted(cur)[E2E_RUNS // 2],
+                                 baseline_solve_all_s=sorted(base_all)[E2E_RUNS // 2], cli_census_all_s=cur,
+                                 baseline_solve_all_all_s=base_all, pair_ratios=pairs)
+            res["census"]["ratio"] = res["census"]["baseline_solve_all_s"] / res["census"]["cli_census_s"]
             print("census", res["census"], flush=True)
         if "existence" in only:
             quick = ["--quick"] if args.quick else []
@@ -217,7 +227,7 @@ def main(argv=None):
              f"{cz['ratio']:.2f}x | end to end; in the library the census of the scene takes "
              f"{cz['library']['scene_s']:.2f} s ({cz['library']['points']} states, folds at "
              + ", ".join(f"{x:.8g}" for x in cz['library']['folds']) + "); 15 angles (16-30 deg), each angle's whole "
-             f"solution set: {cz['library']['fifteen_s']:.1f} s; medians of three runs each |", "",
+             f"solution set: {cz['library']['fifteen_s']:.1f} s; {_runs_note(cz)} |", "",
              _compiled_line(cz), "",
              "Failing solves (s, status):", "", "| scene | baseline | current |", "|---|---|---|"]
     for k in f["current"]:
@@ -227,6 +237,18 @@ def main(argv=None):
         lines += ["", "Cells whose counts differ (baseline, current): " + "; ".join(map(str, e["differing_cells"]))]
     (outdir / "benchmark_studies.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+
+
+def _runs_note(cz) -> str:
+    """How the end-to-end times were taken (older result files hold medians of three runs only)."""
+    pairs = cz.get("pair_ratios")
+    if not pairs:
+        return "medians of three runs each"
+    lib = cz["library"].get("scene_s_all") or []
+    return (f"medians of {len(pairs)} runs each, alternating; the ratio of each back-to-back pair "
+            f"{min(pairs):.2f}-{max(pairs):.2f}x; the library census is the median of {len(lib)} calls "
+            f"({min(lib):.3f}-{max(lib):.3f} s)" if lib else f"medians of {len(pairs)} runs each, alternating; "
+            f"the ratio of each back-to-back pair {min(pairs):.2f}-{max(pairs):.2f}x")
 
 
 def _compiled_line(cz) -> str:

@@ -3,7 +3,7 @@
 Index of the generated modules and the names they share; the closures of symbolic/closures.py
 and the readings of symbolic/readings.py.
 """
-# INPUT_HASH: 52be0557e7f75debceec785f48d882980b286bc918e4a7ccac477c1434289418
+# INPUT_HASH: 5b78e2032d81a701541ab0238d5c9945c74757bd80dd40d411ac2e8df8daa892
 
 STATE_NAMES = {'overburden': ('eta', 'u', 'phi', 'q'), 'height': ('psi', 'u', 'phi', 'q')}
 INDEPENDENT = {'overburden': 'x', 'height': 'eta'}

@@ -3,7 +3,7 @@
 Radial distribution 'carnahan_starling': Carnahan & Starling (1969), (1 - nu/2)/(1 - nu)^3; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: cd13f19d8a31b5a273cbd49c9a45f09857baf66b16b108f1969ca815f22f26fa
+# INPUT_HASH: 90243fae0c8cdd565d7daf3336760afa533dd9d1a87e0a598c4565f219b867fb
 
 import numpy
 

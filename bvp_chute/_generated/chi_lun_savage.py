@@ -3,7 +3,7 @@
 Radial distribution 'lun_savage': Lun & Savage (1986), (1 - nu/nu_m)^(-2.5 nu_m); from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: f4da6ec2c2ba868c3bb52dd1a516cecc583754476fdc16ea2435b698ba9efa8d
+# INPUT_HASH: 0229937053f4f3115a0bfafde7ff38e559e454d1828b6e58e048b08e61bc56cd
 
 import numpy
 

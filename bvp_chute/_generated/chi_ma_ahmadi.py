@@ -3,7 +3,7 @@
 Radial distribution 'ma_ahmadi': equation (6) of the paper (Ahmadi & Ma 1986), nu_m = 0.644; from symbolic/closures.py.
 chi0, chi1, chi2 return chi and its first 0, 1, 2 derivatives in nu, at (nu, z = 1 - nu/nu_m).
 """
-# INPUT_HASH: 1dd32ab7a4046e63e7a897a0694bce773d7ca37077b09d5f03e61cf21df84ffe
+# INPUT_HASH: df9156183272921c00248e93c47961a3099d65f4df084884d79e3ebb3cd1c16e
 
 import numpy
 

@@ -3,7 +3,7 @@
 chi1 and chi2 of every radial distribution of symbolic/closures.py, selected by its index k in
 NAMES (the same expressions as the chi_<name> modules); scalars only: a Python if on k.
 """
-# INPUT_HASH: 9e1e52836b4ba5591827663f456245e14bb738f6dea8ab951155a53902925df2
+# INPUT_HASH: 3c239dc6e92a99bf134a4c3986b8f0f2a4349eb2b27e8b282067139b87191d4f
 
 NAMES = ('ma_ahmadi', 'carnahan_starling', 'lun_savage')
 

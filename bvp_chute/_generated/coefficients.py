@@ -5,7 +5,7 @@ F0..F3 (34)-(37), k3 = nu F0 F3, G = nu F0, the concentration-gradient coefficie
 (K = -k3 w^2 w' + k_cg w^3 nu'), and the nu-derivatives the Jacobians need.  chi, chi', chi''
 come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 09c3baf5a16ae49731c0d160531bfc10b9ac6ac2a6237af3152931c4addd3b7d
+# INPUT_HASH: 973fdf4950554aeb8032f601efe196041bd77e684a8c5c27ed63f80a54cb1df5
 
 import numpy
 
@@ -18,6 +18,15 @@ def expit(x):
     ``expit`` would cost its package import)."""
     e = numpy.exp(-numpy.abs(x))
     return numpy.where(numpy.asarray(x) >= 0, 1.0, e) / (1.0 + e)
+
+
+def nu_z(phi):
+    """nu = nu_m expit(phi) and z = 1 - nu/nu_m = expit(-phi), from one exponential (the same
+    numbers as ``expit`` gives each, to the bit)."""
+    e = numpy.exp(-numpy.abs(phi))
+    d = 1.0 + e
+    up = numpy.asarray(phi) >= 0
+    return NU_M * (numpy.where(up, 1.0, e) / d), numpy.where(up, e, 1.0) / d
 
 
 def values(nu, z, r, mu, closure, f0_mu=0.0, f3_nu=0.0, f3_rounded=0.0):
@@ -96,12 +105,12 @@ def coefficients_of(nu, z, r, mu, chi1, chi2, v, f0_mu, f3_nu, f3_rounded):
 def values_at_phi(phi, p, closure):
     """nu, z = 1 - nu/nu_m and the coefficients without derivatives at the state phi = ln(nu/(nu_m - nu)),
     with r, mu and f0_mu, f3_nu, f3_rounded taken from the parameter vector p (order ``PARAM_NAMES``)."""
-    nu, z = NU_M * expit(phi), expit(-phi)
+    nu, z = nu_z(phi)
     return nu, z, values(nu, z, p[3], p[4], closure, p[6], p[7], p[8])
 
 
 def coefficients_at_phi(phi, p, closure):
     """nu, z = 1 - nu/nu_m and all the coefficients at the state phi = ln(nu/(nu_m - nu)),
     with r, mu and f0_mu, f3_nu, f3_rounded taken from the parameter vector p (order ``PARAM_NAMES``)."""
-    nu, z = NU_M * expit(phi), expit(-phi)
+    nu, z = nu_z(phi)
     return nu, z, coefficients(nu, z, p[3], p[4], closure, p[6], p[7], p[8])

@@ -6,7 +6,7 @@ combinations): the numbers of SciPy's ``scipy.integrate.DOP853`` (the ones ``sol
 written out so that the census's integrator (``bvp_chute.solve.topdown``, ``bvp_chute.solve.jit``)
 imports no part of SciPy.  tests/test_generated.py checks them against SciPy's, bit for bit.
 """
-# INPUT_HASH: 16b6f7ca61784c11cd3b1674f4b7c6e326abb06ecd8946432657a3ccf9e491c7
+# INPUT_HASH: 1d5b428273a614080aa5fa262be634ba4f9545d9edfa55780d0f067dd3476e80
 
 import numpy
 

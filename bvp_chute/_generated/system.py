@@ -7,7 +7,7 @@ as §4 does; cg_flux = 1 keeps it.  The form switches are parameters too (symbol
 FORM_SWITCHES): f0_mu, f3_nu, f3_rounded reach the coefficients, shear_54 = 1 integrates the
 velocity by (54) instead of (38).  chi, chi', chi'' come from ``closure``, a ``chi_<name>`` module.
 """
-# INPUT_HASH: 4fb6f1bbb38de0f24c779a9a4a4d9cbf9d7714a8749d171730e9692f14420d73
+# INPUT_HASH: 27db6dc11026047d6f9d38febc7768e17ffb00d581a5c83f5f78ef6f906bff17
 
 import numpy
 

@@ -6,7 +6,7 @@ Vh = V/N^2); no holdup enters.  The wall residual r = N Qh - R(nu) is each wall'
 a steady state of holdup m is a zero of r at s = ln(m cos alpha).  ``top_series`` gives the
 free-surface start.
 """
-# INPUT_HASH: df1697edd9afa8e9de3b95f4f7543190f715c2e79c3dd69ee22549d2a76ed002
+# INPUT_HASH: fa9491b5ef0bb5f706a73653b6814b1957645d1ab3e02caa5cedfa0d2953acea
 
 import numpy
 

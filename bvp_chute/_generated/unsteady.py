@@ -5,7 +5,7 @@ above a point; m = 0 the free surface, m = M the wall), time in (d/g)^(1/2):
     nu_t = src_nu,  v_t = src_v + d(Pi)/dm,  u_t = src_u - d(S)/dm,  2 w w_t = src_e + d(K)/dm,
 with the wall conditions of every wall that fixes the slip (WALLS).
 """
-# INPUT_HASH: eab8d341cf8f7f2bd6f72d77c96d4690d3754e9b5c452a1e9452efdf4168a0b0
+# INPUT_HASH: 56e6cf8616e538198a9f245db68860d90b2856655b2ab5870d753896e6ebf9f8
 
 import numpy
 

@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: 12b58355f76fd47f30fe7d5e079bf8bad753a2384448736784dbba4c0010add3
+# INPUT_HASH: fe67cea211c4be1b8a04b4c3d9ad288b825ebe2cf18fb4bc7cdc84401740c637
 
 import numpy
 

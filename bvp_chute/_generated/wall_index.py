@@ -3,7 +3,7 @@
 The census's wall residual r and dr/dphi of every wall of symbolic/walls.py, selected by its index
 i in NAMES (the same expressions as the wall_<name> modules' wall_residual_of); scalars only.
 """
-# INPUT_HASH: a55a1e2ad7bdbddf729cd848a2fe6c4d80bfcf1c6862964218767b74dbba1a35
+# INPUT_HASH: 3ee6e1e72e9eca947dbfbb89e0e8675ba7c33bc1cea039a2c2423748fe6bc9ab
 
 import numpy
 

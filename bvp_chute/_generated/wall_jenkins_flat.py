@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: 2dcb8f16c077583423727adb197e39b5d98bf3067feab0e67ec58b3fabae8a9c
+# INPUT_HASH: 77e7cf3c6dbba490240cf8d43893bef863e1a2ea72a0fdb064ab1e3092cd3d7f
 
 import numpy
 

@@ -5,7 +5,7 @@ symbolic/system.py, symbolic/topdown.py.  ``constants`` gives the wall's constan
 CONSTANT_NAMES) from its inputs (INPUTS: its scene parameters PARAMETERS, then READING_INPUTS,
 numbers the model's readings fix); the other functions take the core parameters p and k.
 """
-# INPUT_HASH: 1df4f8c22e2670b170fbec7c6f70e657c556bae4857372806039eef63e032ed4
+# INPUT_HASH: e59f13f83783303dc16241664dd3fea6866d2e1c6fa11649bc89c3735c2a730a
 
 import numpy
 

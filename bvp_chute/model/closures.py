@@ -35,7 +35,7 @@ def closure_module(radial_distribution: str):
 def nu_z_from_phi(phi):
     """nu and z = 1 - nu/nu_m from phi = ln(nu/(nu_m - nu)), without cancellation."""
     phi = np.asarray(phi, dtype=float)
-    return NU_M * _coefficients.expit(phi), _coefficients.expit(-phi)
+    return _coefficients.nu_z(phi)
 
 
 def check_nu(nu, name="nu"):
@@ -97,4 +97,5 @@ def coefficient_dict(nu, z, r, mu, closure, bulk=BULK_DERIVED) -> dict:
     1: as (34), (37) print)."""
     shape = np.broadcast(nu, z).shape
     vals = _coefficients.coefficients(nu, z, r, mu, closure, *bulk)
-    return {n: np.broadcast_to(np.asarray(v, dtype=float), shape) for n, v in zip(COEFFICIENT_NAMES, vals)}
+    return {n: v if type(v) is np.ndarray and v.shape == shape and v.dtype == float
+            else np.broadcast_to(np.asarray(v, dtype=float), shape) for n, v in zip(COEFFICIENT_NAMES, vals)}

@@ -198,7 +198,8 @@ def _is_plug(hs, vs):
 
 
 def classify(pr) -> Admissibility:
-    """Classify the converged profile ``pr`` (a :class:`bvp_chute.solve.solution.Profiles`).
+    """Classify the converged profile ``pr`` (a :class:`bvp_chute.solve.solution.Profiles`: what is read
+    of it is ``P``, ``s``, ``node_states()`` and ``gauss_states()``).
 
     Shares are integrals over the mesh with 6 Gauss points per interval (the indicator of
     the jammed region is evaluated at each point): holdup share int_jammed nu deta / m,
@@ -206,12 +207,11 @@ def classify(pr) -> Admissibility:
     """
     P = pr.P
     sc = P.scene
-    nodes = pr.states(pr.s)
+    nodes = pr.node_states()
     nu_n, z_n, c_n = P.coefficients(nodes["phi"])
     w_n = np.sqrt(nodes["N"] / c_n["G"])
     shear = nodes["du"] / nodes["deta"]
-    pts, wts = pr.gauss()
-    st = pr.states(pts)
+    pts, wts, st = pr.gauss_states()
     nu, z = nu_z_from_phi(st["phi"])
     dm = nu * st["deta"] * wts
     du = st["du"] * wts

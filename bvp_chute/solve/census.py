@@ -355,6 +355,20 @@ def _cheb_fit(x, y, a, b, deg):
     return np.polynomial.chebyshev.Chebyshev.fit(t, y, deg, domain=[-1, 1])
 
 
+def _cheb_values(x, Y, a, b, deg, at):
+    """The least-squares Chebyshev series of degree ``deg`` through (x, Y[:, j]) on [a, b] (as
+    :func:`_cheb_fit`, for every column j of Y at once: one least-squares solve), each evaluated at
+    ``at`` (in x); returns (k,) for Y (n, k).  The columns' coefficients equal separate fits' to
+    round-off (the same scaled Vandermonde matrix as numpy's ``chebfit``)."""
+    C = np.polynomial.chebyshev
+    t = (2 * x - (a + b)) / (b - a)
+    V = C.chebvander(t, deg)
+    scl = np.sqrt(np.square(V).sum(axis=0))
+    scl[scl == 0] = 1.0
+    coef = np.linalg.lstsq(V / scl, Y, rcond=t.size * np.finfo(float).eps)[0] / scl[:, None]
+    return C.chebval((2 * at - (a + b)) / (b - a), coef)
+
+
 def _refine(td, s_m, brackets, opt, nus=SURFACE_NUS):
     """The zeros of r(s_m; ln w) in ``brackets`` [(a, b)], each with its state's numbers.
 
@@ -399,11 +413,11 @@ def _refine(td, s_m, brackets, opt, nus=SURFACE_NUS):
                 if root is None or root_low is None or abs(root - root_low) > 1e-11 * max(1.0, abs(root)):
                     if _pass == REFINE_PASSES - 1 or hi_ - lo_ < 1e-13:
                         out.append(_member_state(td, fl, cols, x, r, a, b, s_m, nus, root if root is not None
-                                                 else 0.5 * (lo_ + hi_), converged=False))
+                                                 else 0.5 * (lo_ + hi_), converged=False, fit=fit))
                     else:
                         nxt.append((lo_, hi_))
                     continue
-                out.append(_member_state(td, fl, cols, x, r, a, b, s_m, nus, root, converged=True))
+                out.append(_member_state(td, fl, cols, x, r, a, b, s_m, nus, root, converged=True, fit=fit))
         todo = nxt
     return out
 
@@ -417,21 +431,25 @@ def _poly_root(fit, a, b, lo, hi):
     return float(x[0]) if x.size == 1 else None
 
 
-def _member_state(td, fl, cols, x, r, a, b, s_m, nus, root, converged):
+def _member_state(td, fl, cols, x, r, a, b, s_m, nus, root, converged, fit=None):
     """The state at the zero ``root``: its numbers interpolated over the bracket's members, class and
     profile from the member nearest to it (:func:`_interpolated_state`); the interpolation's error
-    estimate (against the interpolant two degrees lower) and the residual's slope there."""
+    estimate (against the interpolant two degrees lower) and the residual's slope there (``fit``: the
+    interpolant of r over the members, if the caller has it)."""
     members = _numbers(td, fl, cols, np.full(cols.size, s_m), np.exp(x), nus)
     st = _interpolated_state(members, x, a, b, root, CLUSTER - 1)
     t = (2 * root - (a + b)) / (b - a)
     err = 0.0
-    for key in ("slip_velocity", "surface_velocity", "flow_rate", "height"):     # max_nu is a node maximum
-        v = np.array([mm[key][1e-2] if key == "height" else mm[key] for mm in members], dtype=float)
-        if np.all(np.isfinite(v)):
-            lo_v = float(_cheb_fit(x, v, a, b, CLUSTER - 3)(t))
-            hi_v = st[key][1e-2] if key == "height" else st[key]
-            err = max(err, abs(hi_v - lo_v) / max(abs(hi_v), 1e-300))
-    slope = float(_cheb_fit(x, r, a, b, CLUSTER - 1).deriv()(t) * 2 / (b - a))
+    keys = ("slip_velocity", "surface_velocity", "flow_rate", "height")     # max_nu is a node maximum
+    vs = [np.array([mm[key][1e-2] if key == "height" else mm[key] for mm in members], dtype=float) for key in keys]
+    fin = [k for k, v in enumerate(vs) if np.all(np.isfinite(v))]
+    if fin:
+        low = _cheb_values(x, np.column_stack([vs[k] for k in fin]), a, b, CLUSTER - 3, root)
+        for k, lo_v in zip(fin, low):
+            hi_v = st[keys[k]][1e-2] if keys[k] == "height" else st[keys[k]]
+            err = max(err, abs(hi_v - float(lo_v)) / max(abs(hi_v), 1e-300))
+    fit = _cheb_fit(x, r, a, b, CLUSTER - 1) if fit is None else fit
+    slope = float(fit.deriv()(t) * 2 / (b - a))
     near = int(np.argmin(np.abs(x - root)))
     return root, st, slope, err, fl, int(cols[near]), converged
 
@@ -1368,19 +1386,21 @@ def _height_by_secant(td, H, nu_s, m0, w0, opt, nus):
 def _interpolated_state(members, x, a, b, root, deg):
     """The numbers of the member nearest to ``root`` with NUMBER_FIELDS, the heights and the mean nus
     replaced by their Chebyshev interpolants at ``root``."""
-    t = (2 * root - (a + b)) / (b - a)
     near = int(np.argmin(np.abs(x - root)))
     st = dict(members[near])
-    for key in NUMBER_FIELDS:
-        v = np.array([mm[key] for mm in members], dtype=float)
-        if np.all(np.isfinite(v)):
-            st[key] = float(_cheb_fit(x, v, a, b, deg)(t))
+    # every interpolated number in one least-squares solve: (key, nu_s or None) and its members' values
+    which = [(key, None) for key in NUMBER_FIELDS] + [(key, nu_s) for key in ("height", "mean_nu")
+                                                       for nu_s in members[near][key]]
+    vs = [np.array([mm[key] if nu_s is None else mm[key][nu_s] for mm in members], dtype=float)
+          for key, nu_s in which]
+    fin = [k for k, v in enumerate(vs) if np.all(np.isfinite(v))]
+    got = dict(zip(fin, _cheb_values(x, np.column_stack([vs[k] for k in fin]), a, b, deg, root))) if fin else {}
+    for k, (key, nu_s) in enumerate(which):
+        if nu_s is None and k in got:
+            st[key] = float(got[k])
     for key in ("height", "mean_nu"):
-        vals = {}
-        for nu_s in members[near][key]:
-            v = np.array([mm[key][nu_s] for mm in members], dtype=float)
-            vals[nu_s] = float(_cheb_fit(x, v, a, b, deg)(t)) if np.all(np.isfinite(v)) else members[near][key][nu_s]
-        st[key] = ByNu(vals)
+        st[key] = ByNu({nu_s: float(got[k]) if k in got else members[near][key][nu_s]
+                        for k, (kk, nu_s) in enumerate(which) if kk == key})
     st["w_top"] = float(np.exp(root))
     return st
 

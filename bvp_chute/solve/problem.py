@@ -14,6 +14,7 @@ from dataclasses import astuple, dataclass, make_dataclass
 import numpy as np
 
 from .. import _generated as gen
+from .._generated import coefficients as gen_coefficients
 from .._generated import system as gen_system
 from ..model import NU_M, Scene, closure_module, coefficient_dict, nu_z_from_phi
 from ..model.wall import requirement, slip_determined, wall_module, wall_vector
@@ -31,6 +32,8 @@ def _params_class():
 
 
 Params = _params_class()
+#: where G and dG/dnu sit among the generated coefficient values
+_IG, _IDG = gen.VALUE_NAMES.index("G"), gen.VALUE_NAMES.index("dG_dnu")
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,6 +126,14 @@ class Problem:
         nu, z = nu_z_from_phi(phi)
         return nu, z, coefficient_dict(nu, z, self.scene.r, self.scene.mu, self.closure, self.bulk)
 
+    def values(self, phi):
+        """(nu, z, dict of VALUE_NAMES) at phi: the coefficients without their nu-derivatives (cheaper
+        than :meth:`coefficients`; equal to its values to round-off, chi coming from the closure's
+        first-derivative function instead of its second)."""
+        nu, z, v = gen_coefficients.values_at_phi(np.asarray(phi, dtype=float), self.p, self.closure)
+        shape = np.shape(nu)
+        return nu, z, {n: np.broadcast_to(x, shape) for n, x in zip(gen.VALUE_NAMES, v)}
+
     def coefficients_nu(self, nu):
         """dict of COEFFICIENT_NAMES at nu in [0, nu_m) (nu = 0 allowed: the dilute limits)."""
         nu = np.asarray(nu, dtype=float)
@@ -166,9 +177,7 @@ class Problem:
         if outside not in self.OUTSIDE:
             raise ValueError(f"outside = {outside!r} is not valid; allowed: {', '.join(map(repr, self.OUTSIDE))}")
         G_target = np.asarray(G_target, dtype=float)
-        grid = np.linspace(lo, hi, 91)
-        _, _, cg = self.coefficients(grid)
-        lg = np.log(cg["G"])
+        grid, cg, lg = self._G_table(float(lo), float(hi))
         with np.errstate(divide="ignore", invalid="ignore"):
             lt = np.log(G_target)
         if outside == "raise":
@@ -185,11 +194,13 @@ class Problem:
         a, b = grid[k - 1], grid[k]                       # a bracket of the root
         done = ~inside
         for _ in range(12):
-            nu, z, c = self.coefficients(phi)
-            f = np.log(c["G"]) - lt
+            # G and dG/dnu are among the coefficient values: no derivative of chi is needed
+            nu, z, v = gen_coefficients.values_at_phi(phi, self.p, self.closure)
+            G, dG = v[_IG], v[_IDG]
+            f = np.log(G) - lt
             a = np.where(f < 0, phi, a)
             b = np.where(f > 0, phi, b)
-            step = f / (c["dG_dnu"] / c["G"] * nu * z)
+            step = f / (dG / G * nu * z)
             new = phi - step
             new = np.where((new > a) & (new < b), new, 0.5 * (a + b))   # stay in the bracket
             conv = np.abs(new - phi) <= 4e-16 * np.maximum(1.0, np.abs(phi))
@@ -201,6 +212,16 @@ class Problem:
             phi = np.where(done, phi, self._bisect_G(G_target, lo, hi))
         # a target at G(lo) or G(hi) exactly, or (outside="end") beyond it or not a number: that end
         return np.where(inside, phi, np.where(lt >= lg[-1], hi, lo))
+
+    def _G_table(self, lo, hi):
+        """phi_for_G's 91-point table over [lo, hi]: (phi, coefficients, ln G), computed once per
+        Problem and range (a census starts every batch of trajectories from it)."""
+        tables = self.__dict__.setdefault("_G_tables", {})
+        if (lo, hi) not in tables:
+            grid = np.linspace(lo, hi, 91)
+            _, _, cg = self.coefficients(grid)
+            tables[(lo, hi)] = (grid, cg, np.log(cg["G"]))
+        return tables[(lo, hi)]
 
     def _bisect_G(self, G_target, lo, hi, iters=80):
         a = np.full(G_target.shape, lo)

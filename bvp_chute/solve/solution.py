@@ -105,6 +105,23 @@ class Profiles:
             N = np.exp(y[0])
         return dict(eta=eta, deta=deta, u=y[1], du=dy[1], phi=y[2], q=y[3], N=N)
 
+    def node_states(self) -> dict:
+        """``states(s)`` at the mesh nodes: evaluated once, a copy handed out each call (the
+        diagnostics and the classifier both read them)."""
+        return self._kept("nodes", lambda: self.states(self.s))
+
+    def gauss_states(self):
+        """(points, weights, states there) of ``gauss()`` over the whole mesh: evaluated once, copies
+        handed out."""
+        pts, wts = self._kept("gauss", lambda: dict(zip(("p", "w"), self.gauss()))).values()
+        return pts, wts, self._kept("gauss_states", lambda: self.states(pts))
+
+    def _kept(self, key, make) -> dict:
+        kept = self.__dict__.setdefault("_kept_values", {})
+        if key not in kept:
+            kept[key] = make()
+        return {k: v.copy() for k, v in kept[key].items()}
+
     def gauss(self, a=None, b=None):
         """Gauss-Legendre points and weights (6 per mesh interval) on [a, b] in s."""
         s = self.s
@@ -445,9 +462,10 @@ def profile_at(pr: Profiles, eta: np.ndarray) -> dict:
     return fields(P, pr.states(s))
 
 
-def fields(P: Problem, st: dict) -> dict:
-    """Physical fields from states via (30)-(33) and the generated local rates."""
-    nu, z, c = P.coefficients(st["phi"])
+def fields(P: Problem, st: dict, coefficients=None) -> dict:
+    """Physical fields from states via (30)-(33) and the generated local rates (``coefficients``:
+    ``P.coefficients(st["phi"])`` if the caller has it)."""
+    nu, z, c = P.coefficients(st["phi"]) if coefficients is None else coefficients
     N = st["N"]
     w = np.sqrt(N / c["G"])
     rates = P.local_rates(nu, z, w, st["q"])   # (29), (31)-(33) via (52)
@@ -455,9 +473,10 @@ def fields(P: Problem, st: dict) -> dict:
                 production=rates[5], dissipation=rates[6])
 
 
-def crossing_height(pr: Profiles, nu_s: float):
-    """(s*, eta*) where nu last falls to nu_s, or (nan, nan) if it does not within the domain."""
-    st = pr.states(pr.s)
+def crossing_height(pr: Profiles, nu_s: float, node_states: dict | None = None):
+    """(s*, eta*) where nu last falls to nu_s, or (nan, nan) if it does not within the domain
+    (``node_states``: ``pr.states(pr.s)`` if the caller has it)."""
+    st = pr.states(pr.s) if node_states is None else node_states
     nu, _ = nu_z_from_phi(st["phi"])
     above = np.nonzero(nu >= nu_s)[0]
     if above.size == 0 or above[-1] == nu.size - 1:
@@ -472,10 +491,11 @@ def crossing_height(pr: Profiles, nu_s: float):
 def diagnostics(pr: Profiles) -> dict:
     """Scalars and balance errors recomputed from the profiles (see module docstring)."""
     P = pr.P
-    nodes = fields(P, pr.states(pr.s))
-    pts, wts = pr.gauss()
-    st = pr.states(pts)
-    nu, z, c = P.coefficients(st["phi"])
+    sn = pr.node_states()
+    node_c = P.coefficients(sn["phi"])
+    nodes = fields(P, sn, node_c)
+    pts, wts, st = pr.gauss_states()
+    nu, z, c = P.values(st["phi"])         # the balances need no derivative of a coefficient
     deta = st["deta"]
     top = pr.states(pr.s[-1:])
     N_top = float(top["N"][0])
@@ -487,8 +507,7 @@ def diagnostics(pr: Profiles) -> dict:
     per_interval = (nu * deta * wts).reshape(-1, _GL_X.size).sum(axis=1)
     above = np.concatenate([np.cumsum(per_interval[::-1])[::-1], [0.0]])
     N_prof = P.cos_a * above + N_top
-    sn = pr.states(pr.s)
-    nun, zn, cn = P.coefficients(sn["phi"])
+    nun, zn, cn = node_c
     w_prof = np.sqrt(N_prof / cn["G"])
     dudeta = sn["du"] / sn["deta"] * P.shear_factor(cn)      # (38)'s shear rate, whichever u follows
     S_prof = cn["F1"] * w_prof * dudeta
@@ -509,13 +528,19 @@ def diagnostics(pr: Profiles) -> dict:
     en_err = abs(supply - wall_diss - K_top - bulk) / scale
     flow = float(np.sum(nu * st["u"] * deta * wts)) + u_top * N_top / P.cos_a
     height, mean = {}, {}
+    k = _GL_X.size
     for nu_s in SURFACE_NUS:
-        s_star, H = crossing_height(pr, nu_s)
+        s_star, H = crossing_height(pr, nu_s, sn)
         height[nu_s] = H
         if math.isfinite(H) and H > 0:
+            # the Gauss points of [s_0, s*] (pr.gauss(None, s*)): those of every mesh interval below s*,
+            # evaluated above already, and those of the part interval up to s*
             p2, w2 = pr.gauss(None, s_star)
-            s2 = pr.states(p2)
-            mean[nu_s] = float(np.sum(nu_z_from_phi(s2["phi"])[0] * s2["deta"] * w2)) / H
+            whole = p2.size - k
+            s2 = pr.states(p2[whole:])
+            phi2 = np.concatenate([st["phi"][:whole], s2["phi"]])
+            deta2 = np.concatenate([deta[:whole], s2["deta"]])
+            mean[nu_s] = float(np.sum(nu_z_from_phi(phi2)[0] * deta2 * w2)) / H
         else:
             mean[nu_s] = math.nan
     return dict(nodes_fields=nodes, mass_balance_error=mass_err, momentum_balance_error=mom_err,
