@@ -468,7 +468,8 @@ def _census_task(task):
 
 
 def _cmd_census(args, run) -> int:
-    from .io.census import census_figure, census_record, write_states_csv
+    from .io import painter
+    from .io.census import census_record, picture_data, write_states_csv
     sf = _load(args)
     sc = sf.scene
     if args.holdup is not None and args.height is not None:
@@ -496,13 +497,22 @@ def _cmd_census(args, run) -> int:
         drawn = {"holdup": (min(CENSUS_DRAWN[0], m / 10.0), max(CENSUS_DRAWN[1], 2.0 * m))}
     out = run.out_dir(args.out)
     tasks = [(sc, target)] + ([(sc, drawn)] if drawn else [])
-    with executor_for(_jobs(args)) as ex:
-        results = list(imap(_census_task, tasks, ex))
-    tgt = results[0]
-    rng = results[1] if drawn else tgt
-    paths = [write_states_csv(rng.curve, sc.model.label, out / "states.csv")]
-    fig = census_figure(rng, tgt if rng is not tgt or tgt.height is not None else None)
-    paths.append(runlog.save_figure(fig, out / "census.png", dpi=130))
+    # the picture's painter imports matplotlib while the census runs (bvp_chute.io.painter)
+    with contextlib.ExitStack() as stack:
+        pt = painter.start("bvp_chute.io.census_draw", "draw", warm="warm_up")
+        if pt is not None:
+            stack.enter_context(pt)
+        with executor_for(_jobs(args)) as ex:
+            results = list(imap(_census_task, tasks, ex))
+        tgt = results[0]
+        rng = results[1] if drawn else tgt
+        paths = [write_states_csv(rng.curve, sc.model.label, out / "states.csv")]
+        data = picture_data(rng, tgt if rng is not tgt or tgt.height is not None else None)
+        with runlog.creating(out / "census.png") as png:
+            if pt is None or not pt.paint(data, png, dpi=130):
+                from .io.census_draw import draw
+                draw(data).savefig(png, dpi=130)
+        paths.append(png)
     rec = census_record(tgt, rng)
     if len(tgt.holdups) == 2 and tgt.height is None:
         cu = tgt.curve

@@ -60,3 +60,66 @@ def test_solve_says_how_many_other_states_there_are(tmp_path, capsys):
     assert cen["states"] == 2 and cen["by_class"] == {"flowing": 2} and cen["this"] == 2
     assert "chute census fig9 --holdup 2.461" in cen["how"]
     assert "1 other steady state" in res["message"]
+
+
+# ---------------------------------------------------------------------------------------------
+# the picture's painter (bvp_chute.io.painter): the same picture, and the command without it
+# ---------------------------------------------------------------------------------------------
+def test_the_painter_draws_the_picture_the_command_would(tmp_path, capsys, monkeypatch):
+    """census.png drawn by the painter process and drawn in the command's own process are the same
+    file, byte for byte, for a range and for a holdup (its states marked)."""
+    from bvp_chute.io import painter
+    if not painter.ENABLED:
+        pytest.skip("no painter on this system")
+    started = []
+    real_start = painter.start
+    monkeypatch.setattr(painter, "start", lambda *a, **k: started.append(real_start(*a, **k)) or started[-1])
+    for args in (["--holdup", "0.5:8"], ["--holdup", "6.15"]):
+        monkeypatch.setattr(painter, "ENABLED", True)
+        assert main(["census", "fig9", *args, "--out", str(tmp_path / "a"), "--quiet"]) in (0, 1)
+        monkeypatch.setattr(painter, "ENABLED", False)
+        assert main(["census", "fig9", *args, "--out", str(tmp_path / "b"), "--quiet"]) in (0, 1)
+        assert (tmp_path / "a" / "census.png").read_bytes() == (tmp_path / "b" / "census.png").read_bytes(), args
+    assert len(started) == 4 and started[0] is not None and started[1] is None
+    assert all(p._proc.poll() is not None for p in started if p is not None)      # no painter outlives its command
+
+
+def test_a_painter_that_cannot_draw_leaves_the_picture_to_the_command(tmp_path, monkeypatch):
+    """A painter that fails (here: asked for a function its module does not have) answers no, and the
+    command draws the picture itself: the same file as without a painter."""
+    from bvp_chute.io import painter
+    if not painter.ENABLED:
+        pytest.skip("no painter on this system")
+    real_start = painter.start
+    monkeypatch.setattr(painter, "start", lambda module, function, warm=None: real_start(module, "no_such_function"))
+    assert main(["census", "fig9", "--holdup", "0.5:8", "--out", str(tmp_path / "a"), "--quiet"]) == 0
+    monkeypatch.setattr(painter, "ENABLED", False)
+    assert main(["census", "fig9", "--holdup", "0.5:8", "--out", str(tmp_path / "b"), "--quiet"]) == 0
+    assert (tmp_path / "a" / "census.png").read_bytes() == (tmp_path / "b" / "census.png").read_bytes()
+
+
+def test_with_a_painter_the_command_itself_imports_no_matplotlib(tmp_path):
+    """The point of the painter: matplotlib is imported by it, not by the command (whose census runs
+    meanwhile); the painter imports numpy, matplotlib and the drawing modules only, not the package."""
+    import os
+    import subprocess
+    import sys
+    from bvp_chute.io import painter
+    if not painter.ENABLED:
+        pytest.skip("no painter on this system")
+    code = ("import sys, io, contextlib\nfrom bvp_chute import cli\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    rc = cli.main(['census', 'fig9', '--holdup', '0.5:2', '--out', sys.argv[1]])\n"
+            "print('matplotlib' in sys.modules)\nsys.exit(rc)\n")
+    run = subprocess.run([sys.executable, "-c", code, str(tmp_path / "out")], capture_output=True, text=True,
+                         timeout=300, env={**os.environ, "BVP_CHUTE_PAINTER": "1"})
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "False"
+    assert (tmp_path / "out" / "census.png").stat().st_size > 10000
+    probe = ("import runpy, sys\nsys.argv = [sys.argv[1], 'bvp_chute.io.census_draw', 'draw', '']\n"
+             "try:\n    runpy.run_path(sys.argv[0], run_name='__main__')\nfinally:\n"
+             "    print(sorted(m for m in sys.modules if m.startswith('bvp_chute')))\n")
+    seen = subprocess.run([sys.executable, "-c", probe, painter.__file__], stdin=subprocess.DEVNULL,
+                          capture_output=True, text=True, timeout=120)
+    assert seen.returncode == 0, seen.stderr
+    assert seen.stdout.strip() == "['bvp_chute', 'bvp_chute.io', 'bvp_chute.io.census_draw', 'bvp_chute.io.style']"

@@ -17,8 +17,10 @@ ratio baseline/current is the speed-up.  The studies:
 * ``single``: 20 cold solves of figure 9 (the census and its polish now; the initial guesses before);
 * ``census``: the census of figure 9's whole scene (holdups 0.1-20) in the library, and end to end as
   ``chute census fig9 --holdup 0.1:20`` against the baseline's ``chute solve fig9 --all`` (24 starts at
-  one holdup), five of each, alternating, and a 15-angle map (figure 9's scene at 16-30 deg, each
+  one holdup), seven of each, alternating (and the census with its picture drawn in-process), and a 15-angle map (figure 9's scene at 16-30 deg, each
   angle's whole solution set); the library times are medians of several calls.
+
+Both checkouts' bytecode is compiled first (``compileall``), as an installed package's is.
 
 Writes DIR/benchmark_studies.md and .json (default DIR out/validation; ``--out
 validation/results`` updates the committed table).
@@ -49,7 +51,7 @@ t = time.perf_counter(); s = solve(sc); out["fig3_s0 at 10 deg"] = [time.perf_co
 print(json.dumps(out))
 '''
 #: end-to-end runs of each side (census against solve --all), alternating
-E2E_RUNS = 5
+E2E_RUNS = 7
 CENSUS = '''
 import time, warnings, json
 warnings.simplefilter("ignore")
@@ -125,6 +127,12 @@ def main(argv=None):
     if not (base / "bvp_chute").is_dir():
         raise SystemExit(f"--baseline = {args.baseline!r} is not valid; allowed: a checkout holding bvp_chute/")
     sides = {"baseline": base, "current": HERE}
+    # both sides with their bytecode written, as an installed package has it: where the environment sets
+    # PYTHONDONTWRITEBYTECODE, a module edited since its last compilation would be compiled again in
+    # every timed process (0.17 s for all of bvp_chute), and only on the side that was edited
+    for d in sides.values():
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(d / "bvp_chute")], check=True,
+                       env={k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"})
     old = Path(args.out) / "benchmark_studies.json"
     res = json.loads(old.read_text()) if old.exists() else {}
     res["load_average_at_start"] = os.getloadavg()
@@ -163,17 +171,21 @@ def main(argv=None):
             # the same census in NumPy (the compiled trajectories off), in the same run
             dt, p = run([py, "-c", CENSUS, "--no-fifteen"], HERE, tmp, extra_env={"BVP_CHUTE_JIT": "0"})
             lib_np = json.loads(p.stdout.strip().splitlines()[-1]) if p.returncode == 0 else p.stderr[-500:]
-            # end to end, five of each, alternating (each pair back to back); the medians
-            cur, base_all = [], []
+            # end to end, E2E_RUNS of each, alternating (each pair back to back); the medians
+            cur, base_all, one_proc = [], [], []
+            census_cmd = [py, "-m", "bvp_chute", "census", "fig9", "--holdup", "0.1:20", "--out"]
             for k in range(E2E_RUNS):
-                cur.append(run([py, "-m", "bvp_chute", "census", "fig9", "--holdup", "0.1:20", "--out", f"cen{k}"],
-                               HERE, tmp)[0])
+                cur.append(run(census_cmd + [f"cen{k}"], HERE, tmp)[0])
                 base_all.append(run([py, "-m", "bvp_chute", "solve", "fig9", "--all", "--out", f"all{k}"],
                                     sides["baseline"], tmp)[0])
+                # the picture drawn in the command's own process (no painter, bvp_chute.io.painter)
+                one_proc.append(run(census_cmd + [f"one{k}"], HERE, tmp, extra_env={"BVP_CHUTE_PAINTER": "0"})[0])
             pairs = [b / c for b, c in zip(base_all, cur)]
             res["census"] = dict(library=lib, library_numpy=lib_np, cli_census_s=sorted(cur)[E2E_RUNS // 2],
                                  baseline_solve_all_s=sorted(base_all)[E2E_RUNS // 2], cli_census_all_s=cur,
-                                 baseline_solve_all_all_s=base_all, pair_ratios=pairs)
+                                 baseline_solve_all_all_s=base_all, pair_ratios=pairs,
+                                 cli_census_one_process_s=sorted(one_proc)[E2E_RUNS // 2],
+                                 cli_census_one_process_all_s=one_proc)
             res["census"]["ratio"] = res["census"]["baseline_solve_all_s"] / res["census"]["cli_census_s"]
             print("census", res["census"], flush=True)
         if "existence" in only:
@@ -244,11 +256,14 @@ def _runs_note(cz) -> str:
     pairs = cz.get("pair_ratios")
     if not pairs:
         return "medians of three runs each"
+    one = cz.get("cli_census_one_process_s")
+    one = (f"; with the picture drawn in the command's own process (`BVP_CHUTE_PAINTER=0`, no second process) "
+           f"{one:.2f} s, {cz['baseline_solve_all_s'] / one:.2f}x" if one else "")
     lib = cz["library"].get("scene_s_all") or []
-    return (f"medians of {len(pairs)} runs each, alternating; the ratio of each back-to-back pair "
-            f"{min(pairs):.2f}-{max(pairs):.2f}x; the library census is the median of {len(lib)} calls "
-            f"({min(lib):.3f}-{max(lib):.3f} s)" if lib else f"medians of {len(pairs)} runs each, alternating; "
-            f"the ratio of each back-to-back pair {min(pairs):.2f}-{max(pairs):.2f}x")
+    return (f"the picture drawn by a painter process beside the census; medians of {len(pairs)} runs each, "
+            f"alternating; the ratio of each back-to-back pair {min(pairs):.2f}-{max(pairs):.2f}x{one}"
+            + (f"; the library census is the median of {len(lib)} calls ({min(lib):.3f}-{max(lib):.3f} s)"
+               if lib else ""))
 
 
 def _compiled_line(cz) -> str:

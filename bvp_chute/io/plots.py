@@ -19,16 +19,15 @@ import math
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ..model.scene import AMOUNT, HEIGHT_ONLY, number_fields
 from . import runlog
+from .style import DPI, GREY, new_figure, style_axes
 from .saved import BRANCH_COLUMNS, BranchData, Profile, branch_data, from_solution, value_texts
 
 #: an overlay of more states than this gets a colour scale instead of a legend
 MAX_LEGEND = 10
-DPI = 130
 #: axis labels of the three profile panels, with their scalings (eta = y/d, u and w in (gd)^1/2)
 FIELD_LABELS = {"u": r"$u/(gd)^{1/2}$", "nu": r"$\nu$", "w": r"$w = k^{1/2}/(gd)^{1/2}$"}
 PANEL_TITLES = {"u": "(a) velocity", "nu": "(b) volume fraction", "w": "(c) fluctuation velocity"}
@@ -53,27 +52,12 @@ _BRANCH_LABELS = {
 }
 #: name -> (column of branch.csv, axis label)
 BRANCH_Y = {k: (c, _BRANCH_LABELS[k]) for k, c in BRANCH_COLUMNS.items()}
-GREY = "0.55"
-
-
-def new_figure(**kw) -> Figure:
-    """A matplotlib Figure on an Agg canvas of its own (no pyplot, no global state)."""
-    fig = Figure(**kw)
-    FigureCanvasAgg(fig)
-    return fig
-
 
 _figure = new_figure
 
 
 def _save(fig: Figure, path) -> Path:
     return runlog.save_figure(fig, path, dpi=DPI)
-
-
-def style_axes(ax):
-    """The one style of every picture: a light grid, small tick labels."""
-    ax.grid(alpha=0.25, lw=0.6)
-    ax.tick_params(labelsize=8)
 
 
 _style = style_axes
