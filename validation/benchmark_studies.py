@@ -17,8 +17,9 @@ ratio baseline/current is the speed-up.  The studies:
 * ``single``: 20 cold solves of figure 9 (the census and its polish now; the initial guesses before);
 * ``census``: the census of figure 9's whole scene (holdups 0.1-20) in the library, and end to end as
   ``chute census fig9 --holdup 0.1:20`` against the baseline's ``chute solve fig9 --all`` (24 starts at
-  one holdup), seven of each, alternating (and the census with its picture drawn in-process), and a 15-angle map (figure 9's scene at 16-30 deg, each
-  angle's whole solution set); the library times are medians of several calls.
+  one holdup), seven of each, alternating (and the census with its picture drawn in-process), and a
+  15-angle map (figure 9's scene at 16-30 deg, each angle's whole solution set); the library times
+  are medians of several calls.
 
 Both checkouts' bytecode is compiled first (``compileall``), as an installed package's is.
 
