@@ -19,7 +19,10 @@ come back in the order of the inputs, whatever order the workers finish in.
 from __future__ import annotations
 
 import contextlib
-from concurrent.futures import Executor, ProcessPoolExecutor
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from concurrent.futures import Executor
 
 
 def imap(fn, items, executor: Executor | None = None):
@@ -44,6 +47,8 @@ def executor_for(jobs: int | None):
     if not jobs or jobs == 1:
         yield None
         return
+    # imported here: the process pool (multiprocessing, some 20 ms) is only for jobs > 1
+    from concurrent.futures import ProcessPoolExecutor
     with ProcessPoolExecutor(max_workers=jobs) as ex:
         yield ex
 
