@@ -14,7 +14,8 @@ ratio baseline/current is the speed-up.  The studies:
   counts must be identical; here also with ``--jobs 2``;
 * ``failing``: cold solves that find no flowing state (figures 5, 6, 8, 11 at 18 deg, 14 at
   mu = 0.1, 17 at r = 0.8, and figure 3 at 10 deg): the slowest single solve;
-* ``single``: 20 cold solves of figure 9 (the census and its polish now; the initial guesses before);
+* ``single``: 20 cold solves of figure 9 (the census and its polish now; the initial guesses before), in
+  five rounds alternating the sides;
 * ``census``: the census of figure 9's whole scene (holdups 0.1-20) in the library, and end to end as
   ``chute census fig9 --holdup 0.1:20`` against the baseline's ``chute solve fig9 --all`` (24 starts at
   one holdup), seven of each, alternating (and the census with its picture drawn in-process), and a
@@ -53,6 +54,8 @@ print(json.dumps(out))
 '''
 #: end-to-end runs of each side (census against solve --all), alternating
 E2E_RUNS = 7
+#: rounds of the 20 cold solves on each side, alternating
+SINGLE_ROUNDS = 5
 CENSUS = '''
 import time, warnings, json
 warnings.simplefilter("ignore")
@@ -162,7 +165,20 @@ def main(argv=None):
             res[key] = r
             print(key, r, flush=True)
         if "single" in only:
-            res["single"]["ratio"] = res["single"]["baseline"]["per_solve_s"] / res["single"]["current"]["per_solve_s"]
+            # four more rounds, alternating which side goes first: the machine's speed drifts by tens of
+            # percent over minutes, so the ratio is the median of the rounds' (each pair back to back)
+            rounds = {"current": [res["single"]["current"]["per_solve_s"]],
+                      "baseline": [res["single"]["baseline"]["per_solve_s"]]}
+            for k in range(SINGLE_ROUNDS - 1):
+                for side in (("baseline", "current") if k % 2 == 0 else ("current", "baseline")):
+                    dt, p = run([py, "-c", SINGLE], sides[side], tmp)
+                    rounds[side].append(json.loads(p.stdout.strip().splitlines()[-1])["per_solve_s"])
+            ratios = [b / c for b, c in zip(rounds["baseline"], rounds["current"])]
+            for side in ("current", "baseline"):
+                res["single"][side]["per_solve_s"] = sorted(rounds[side])[len(rounds[side]) // 2]
+                res["single"][side]["rounds_s"] = rounds[side]
+            res["single"]["round_ratios"] = ratios
+            res["single"]["ratio"] = sorted(ratios)[len(ratios) // 2]
         if "failing" in only:
             res["failing"]["slowest"] = {s: max(v[0] for v in res["failing"][s].values())
                                          for s in ("baseline", "current")}
@@ -234,7 +250,10 @@ def main(argv=None):
              f"{f['slowest']['baseline'] / f['slowest']['current']:.1f}x | default budgets |",
              f"| one cold solve of fig9 (mean of 20) | {g['baseline']['per_solve_s'] * 1e3:.1f} ms | "
              f"{g['current']['per_solve_s'] * 1e3:.1f} ms | {g['ratio']:.2f}x | slip differs by "
-             f"{abs(g['current']['slip'] / g['baseline']['slip'] - 1):.1e} (relative) |",
+             f"{abs(g['current']['slip'] / g['baseline']['slip'] - 1):.1e} (relative)"
+             + (f"; medians of {len(g['round_ratios'])} rounds, alternating, the speed-up the median of the "
+                f"rounds' ({min(g['round_ratios']):.2f}-{max(g['round_ratios']):.2f}x)" if g.get("round_ratios") else "")
+             + " |",
              f"| every state of fig9, holdups 0.1-20: `chute census fig9 --holdup 0.1:20` against the baseline's "
              f"`chute solve fig9 --all` (one holdup) | {cz['baseline_solve_all_s']:.1f} | {cz['cli_census_s']:.1f} | "
              f"{cz['ratio']:.2f}x | end to end; in the library the census of the scene takes "

@@ -483,9 +483,37 @@ def crossing_height(pr: Profiles, nu_s: float, node_states: dict | None = None):
         return math.nan, math.nan
     i = above[-1]
     phi_s = math.log(nu_s / (NU_M - nu_s))
-    from scipy.optimize import brentq     # here, not at import: a census imports no SciPy
-    s_star = brentq(lambda s: float(pr.sol(s)[2]) - phi_s, pr.s[i], pr.s[i + 1], xtol=1e-14)
+    s_star = _cubic_crossing(pr, i, phi_s)
+    if s_star is None:
+        from scipy.optimize import brentq     # here, not at import: a census imports no SciPy
+        s_star = brentq(lambda s: float(pr.sol(s)[2]) - phi_s, pr.s[i], pr.s[i + 1], xtol=1e-14)
     return s_star, float(pr.states(np.array([s_star]))["eta"][0])
+
+
+def _cubic_crossing(pr: Profiles, i: int, phi_s: float):
+    """Where phi = phi_s in mesh interval i, from the collocation spline's own cubic there (solve_bvp's
+    ``sol`` is a PPoly with the mesh as its breakpoints): the last real root in the interval, refined
+    by two Newton steps on the cubic; None if the spline is not of that form or no root is found (the
+    caller then brackets the root on the spline)."""
+    sol = pr.sol
+    c, x = getattr(sol, "c", None), getattr(sol, "x", None)
+    if c is None or x is None or c.ndim != 3 or c.shape[0] != 4 or x.size != pr.s.size or \
+            not np.array_equal(x, pr.s):
+        return None
+    a3, a2, a1, a0 = (float(v) for v in c[:, i, 2])
+    a0 -= phi_s
+    h = float(x[i + 1] - x[i])
+    roots = np.roots([a3, a2, a1, a0]) if a3 != 0 or a2 != 0 else np.roots([a1, a0])
+    t = [float(r.real) for r in np.atleast_1d(roots) if abs(r.imag) <= 1e-9 * max(1.0, abs(r))]
+    t = [v for v in t if -1e-12 * h <= v <= h * (1 + 1e-12)]
+    if not t:
+        return None
+    r = max(t)
+    for _ in range(2):
+        d = (3 * a3 * r + 2 * a2) * r + a1
+        if d != 0:
+            r -= (((a3 * r + a2) * r + a1) * r + a0) / d
+    return float(x[i] + min(max(r, 0.0), h))
 
 
 def diagnostics(pr: Profiles) -> dict:
