@@ -8,11 +8,11 @@ every steady state at the DEM's holdup (from its particle count)
 * over the wall mappings that can be defended for its wall (:data:`MAPPINGS`: s_hat on a grid from
   0 to the geometric value, d_hat from half the geometric value to it), at the DEM's angle, and
 * on a 0.5 degree grid of angles around the DEM's angle (:data:`ANGLE_OFFSETS`), at the chosen
-  mapping (``compare.WALL_MAPPING``) and at touching wall spheres (s_hat = 0),
+  mapping (``model_side.WALL_MAPPING``) and at touching wall spheres (s_hat = 0),
 
 under every reading preset. Each state carries its class (flowing / near_packed / plug /
 nonphysical / static), and each polished state the numbers the DEM reports, measured with the DEM's
-definitions (``compare.state_numbers``), with the factor by which it is furthest from the DEM
+definitions (``model_side.state_numbers``), with the factor by which it is furthest from the DEM
 (``worst_factor`` = exp(max |ln(model/DEM)|) over slip, surface velocity, mean velocity, bulk nu and
 H(1e-2)). No clock decides anything here; the census is deterministic.
 """
@@ -37,7 +37,7 @@ for _p in (str(ROOT), str(HERE)):
 from bvp_chute.model import READINGS  # noqa: E402
 from bvp_chute.reproduce.states import record  # noqa: E402
 from bvp_chute.solve.census import census  # noqa: E402
-import compare  # noqa: E402
+import model_side  # noqa: E402
 import dem_data  # noqa: E402
 
 #: angle offsets (degrees) of the grid around each DEM angle
@@ -66,8 +66,8 @@ def mappings(meta: dict) -> list[tuple[str, float, float]]:
     wall = p["wall"]
     if wall == "random":
         phi = float(meta["base_area_fraction"])
-        geo = compare.s_hat_random(phi)
-        hexa = compare.s_hat_random(phi, "hexagonal")
+        geo = model_side.s_hat_random(phi)
+        hexa = model_side.s_hat_random(phi, "hexagonal")
         s_vals = [(f"s_hat={s:g}", s) for s in (0.0, 0.05, 0.10, 0.15)] + [("hexagonal", hexa), ("geometric", geo)]
         d_vals = (0.5, 0.75, 1.0)
     elif wall in ("rods", "lattice"):
@@ -87,8 +87,8 @@ def mappings(meta: dict) -> list[tuple[str, float, float]]:
 
 
 def chosen_mappings(meta: dict) -> list[tuple[str, float, float]]:
-    """The mappings of the angle grid: the comparison's own (``compare.wall_parameters``) and s_hat = 0."""
-    w = compare.wall_parameters(meta)
+    """The mappings of the angle grid: the comparison's own (``model_side.wall_parameters``) and s_hat = 0."""
+    w = model_side.wall_parameters(meta)
     out = [("chosen", w["s_hat"], w["d_hat"])]
     if w["s_hat"] != 0.0:
         out.append(("s_hat=0", 0.0, w["d_hat"]))
@@ -107,8 +107,8 @@ def _distance(model: dict, dem: dict) -> float:
 
 def states_of(meta: dict, alpha: float, s_hat: float, d_hat: float, reading: str, memo: dict) -> list[dict]:
     """Every census state of the DEM case's scene at (alpha, s_hat, d_hat) under ``reading``."""
-    scene = compare.model_scene(meta, alpha_deg=alpha, reading=reading).with_(s_hat=s_hat, d_hat=d_hat)
-    key = (compare.scene_key(scene), reading)
+    scene = model_side.model_scene(meta, alpha_deg=alpha, reading=reading).with_(s_hat=s_hat, d_hat=d_hat)
+    key = (model_side.scene_key(scene), reading)
     if key in memo:
         return memo[key]
     with warnings.catch_warnings(), np.errstate(all="ignore"):
@@ -119,7 +119,7 @@ def states_of(meta: dict, alpha: float, s_hat: float, d_hat: float, reading: str
         sol = st.solution
         numbers = {}
         if sol is not None and sol.status == "converged":
-            numbers = compare.state_numbers(record(sol))
+            numbers = model_side.state_numbers(record(sol))
         else:
             numbers = {"slip": st.slip_velocity, "H": st.height[1e-2], "max_nu": st.max_nu,
                        "mean_velocity": st.flow_rate / st.holdup, "flow_rate": st.flow_rate,
@@ -133,7 +133,7 @@ def states_of(meta: dict, alpha: float, s_hat: float, d_hat: float, reading: str
 def study_case(name: str, memo: dict, readings=tuple(READINGS)) -> dict:
     """The mapping and angle grids of one DEM case (module docstring)."""
     meta = dem_data.load_case(name)["meta"]
-    dem = compare.dem_numbers(meta)
+    dem = model_side.dem_numbers(meta)
     alpha0 = float(meta["parameters"]["alpha_deg"])
     points = []
 
@@ -167,7 +167,7 @@ def summary(c: dict) -> dict:
     def brief(pt):
         return {"reading": pt["reading"], "mapping": pt["mapping"], "s_hat": pt["s_hat"], "d_hat": pt["d_hat"],
                 "alpha_deg": pt["alpha_deg"], "class": pt["model_class"],
-                "kind": compare._kind(pt["model_class"], pt["numbers"].get("max_nu")),
+                "kind": model_side.state_kind(pt["model_class"], pt["numbers"].get("max_nu")),
                 "worst_factor": pt["worst_factor"], "numbers": pt["numbers"]}
 
     def closest(pts):
@@ -208,7 +208,7 @@ def run(cases=None, readings=tuple(READINGS), progress=print) -> dict:
     return {"command": "python validation/dem/mappings.py --out validation/dem", "readings": list(readings),
             "angle_offsets": list(ANGLE_OFFSETS), "distance": list(DISTANCE),
             "definitions": {"worst_factor": "exp(max |ln(model/DEM)|) over " + ", ".join(DISTANCE)
-                            + " (DEM definitions, compare.DEFINITIONS)"},
+                            + " (DEM definitions, model_side.DEFINITIONS)"},
             "cases": out}
 
 

@@ -74,7 +74,7 @@ def _case(name: str) -> dict:
     sys.path.insert(0, str(HERE))
     import dem_data
     from cases import make_case
-    from compare import model_scene
+    from model_side import model_scene
     meta = dem_data.load_case(name)["meta"]
     c = make_case(name)
     nx, ny = int(c["lx"] // 1.15), int(c["ly"] // 1.15)
