@@ -846,7 +846,7 @@ def readme_section(doc) -> str:
              "and rewrites the section \"Against DEM\" at the end of `validation/REPORT.md` and this section. "
              "`--cache DIR` (outside the repository) keeps the solved cases; `tests/test_dem_compare.py` "
              "checks the committed files, the text against comparison.json, and re-solves one state per wall class. The wall mapping and the height origin are "
-             "in `compare.py` (`WALL_MAPPING`, `ORIGIN`) and in the report.", "",
+             "in `model_side.py` (`WALL_MAPPING`, `ORIGIN`) and in the report.", "",
              "What each run compares (computed from the data; the full section with the numbers is "
              "`validation/REPORT.md`, \"Against DEM\"):", ""]
     lines += _runs_table(doc)
