@@ -108,19 +108,20 @@ class Profiles:
     def node_states(self) -> dict:
         """``states(s)`` at the mesh nodes: evaluated once, a copy handed out each call (the
         diagnostics and the classifier both read them)."""
-        return self._kept("nodes", lambda: self.states(self.s))
+        kept = self.__dict__.setdefault("_kept", {})
+        if "nodes" not in kept:
+            kept["nodes"] = self.states(self.s)
+        return {k: v.copy() for k, v in kept["nodes"].items()}
 
     def gauss_states(self):
         """(points, weights, states there) of ``gauss()`` over the whole mesh: evaluated once, copies
-        handed out."""
-        pts, wts = self._kept("gauss", lambda: dict(zip(("p", "w"), self.gauss()))).values()
-        return pts, wts, self._kept("gauss_states", lambda: self.states(pts))
-
-    def _kept(self, key, make) -> dict:
-        kept = self.__dict__.setdefault("_kept_values", {})
-        if key not in kept:
-            kept[key] = make()
-        return {k: v.copy() for k, v in kept[key].items()}
+        handed out each call."""
+        kept = self.__dict__.setdefault("_kept", {})
+        if "gauss" not in kept:
+            pts, wts = self.gauss()
+            kept["gauss"] = (pts, wts, self.states(pts))
+        pts, wts, st = kept["gauss"]
+        return pts.copy(), wts.copy(), {k: v.copy() for k, v in st.items()}
 
     def gauss(self, a=None, b=None):
         """Gauss-Legendre points and weights (6 per mesh interval) on [a, b] in s."""
