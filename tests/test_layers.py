@@ -302,11 +302,20 @@ def test_adding_a_wall_touches_symbolic_walls_and_the_generated_files(tmp_path):
     # the index and the compiled census's wall index list it; the other modules' banners carry the new
     # input hash of symbolic/walls.py (their code is unchanged)
     changed = set(cmp.diff_files)
-    assert {"__init__.py", "wall_index.py"} <= changed
-    for name in changed - {"__init__.py", "wall_index.py"}:
-        a = [ln for ln in (ROOT / "bvp_chute" / "_generated" / name).read_text().splitlines() if "INPUT_HASH" not in ln]
-        b = [ln for ln in (work / "bvp_chute" / "_generated" / name).read_text().splitlines() if "INPUT_HASH" not in ln]
-        assert a == b, name
+    assert {"__init__.py", "wall_index.py", "unsteady.py"} <= changed
+
+    def lines(folder, name):
+        return [ln for ln in (folder / "bvp_chute" / "_generated" / name).read_text().splitlines()
+                if "INPUT_HASH" not in ln]
+
+    for name in changed - {"__init__.py", "wall_index.py", "unsteady.py"}:
+        assert lines(ROOT, name) == lines(work, name), name
+    # the unsteady balances hold one function per wall that fixes the slip: the new one's is added, every
+    # line of the others' kept in order (the list of walls and the imports of the module grow)
+    old, new = lines(ROOT, "unsteady.py"), lines(work, "unsteady.py")
+    assert "def wall_throwaway(u, nu, w, S, Pi, K, p, k, closure):" in new
+    rest = iter(new)
+    assert all(any(ln == m for m in rest) for ln in old if not ln.startswith(("WALLS = ", "from .coefficients import")))
     code = ("import warnings; warnings.simplefilter('ignore')\n"
             "from bvp_chute import BUILTIN, solve\n"
             "from bvp_chute.io.scenefile import loads, to_toml\n"
