@@ -32,8 +32,6 @@ def _params_class():
 
 
 Params = _params_class()
-#: where G and dG/dnu sit among the generated coefficient values
-_IG, _IDG = gen.VALUE_NAMES.index("G"), gen.VALUE_NAMES.index("dG_dnu")
 
 
 @dataclass(frozen=True, eq=False)
@@ -195,12 +193,11 @@ class Problem:
         done = ~inside
         for _ in range(12):
             # G and dG/dnu are among the coefficient values: no derivative of chi is needed
-            nu, z, v = gen_coefficients.values_at_phi(phi, self.p, self.closure)
-            G, dG = v[_IG], v[_IDG]
-            f = np.log(G) - lt
+            nu, z, c = self.values(phi)
+            f = np.log(c["G"]) - lt
             a = np.where(f < 0, phi, a)
             b = np.where(f > 0, phi, b)
-            step = f / (dG / G * nu * z)
+            step = f / (c["dG_dnu"] / c["G"] * nu * z)
             new = phi - step
             new = np.where((new > a) & (new < b), new, 0.5 * (a + b))   # stay in the bracket
             conv = np.abs(new - phi) <= 4e-16 * np.maximum(1.0, np.abs(phi))

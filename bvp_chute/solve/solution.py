@@ -526,7 +526,7 @@ def diagnostics(pr: Profiles) -> dict:
     pts, wts, st = pr.gauss_states()
     nu, z, c = P.values(st["phi"])         # the balances need no derivative of a coefficient
     deta = st["deta"]
-    top = pr.states(pr.s[-1:])
+    top = {k: v[-1:] for k, v in sn.items()}         # the free-surface end of the domain
     N_top = float(top["N"][0])
     u_top = float(top["u"][0])
     # mass: int nu d(eta) over the domain + the tail above it, N_top/cos(alpha) by (27)
